@@ -4,7 +4,9 @@ The runner builds the train (:func:`railmodel.model.train.build_train`) with
 its wheel-rail forces in one contact object
 (:class:`railmodel.model.contact_object.WheelRailContact` calling the contact
 library's law :func:`railmodel.contact.wheelset.contact_law`), integrates it
-with Exudyn's implicit generalized-alpha solver at the scenario's step, and
+with Exudyn's implicit generalized-alpha solver at the scenario's step (its
+Newton Jacobian from :class:`railmodel.model.newton_jacobian.ContactNewtonJacobian`:
+the suspension's part reused, the contact blocks fresh at every update), and
 samples the outputs at the scenario's output rate on converged steps only (a
 post-step function, so the contact kernel is evaluated once more per output
 sample and never stores anything during Newton iterations).
@@ -41,6 +43,7 @@ from railmodel.errors import RailmodelError
 from railmodel.model import exudyn_silent
 from railmodel.model.contact_object import KINEMATICS
 from railmodel.model.contact_object import PATCH_FIELDS as PATCH_OUTPUTS  # per-patch quantities of the Dataset
+from railmodel.model.newton_jacobian import ContactNewtonJacobian
 
 #: patch slots of a wheel in the outputs (those of the contact tables)
 PATCHES = ("tread", "flange")
@@ -352,7 +355,7 @@ class _Recorder:
 
 
 def run_dynamic(mbs, contact, time_step, duration, output_rate, monitor, wheel_radius, half_distance,
-                effort=None, probes=None, progress=False, description="simulating"):
+                effort=None, probes=None, progress=False, description="simulating", reuse_structural_jacobian=True):
     """Integrate an assembled system with generalized-alpha, sampling outputs and watching for derailment.
 
     Parameters
@@ -373,6 +376,12 @@ def run_dynamic(mbs, contact, time_step, duration, output_rate, monitor, wheel_r
         (e.g. coupler forces along dimension ``"coupler"``).
     progress : bool
         Show a tqdm progress bar over simulated time.
+    reuse_structural_jacobian : bool
+        Newton Jacobian updates reuse the suspension's part and refresh the
+        contact blocks (:class:`railmodel.model.newton_jacobian.ContactNewtonJacobian`,
+        default); False: Exudyn assembles the whole Jacobian at every update
+        (for checks). Without the contact object's own Jacobian
+        (``contact.supplies_jacobian`` False) Exudyn's is always used.
 
     Returns
     -------
@@ -432,8 +441,12 @@ def run_dynamic(mbs, contact, time_step, duration, output_rate, monitor, wheel_r
     wall0 = _time.perf_counter()
     ok = True
     if state["derailment"] is None:
+        solver = exu.MainSolverImplicitSecondOrder()
+        mbs.sys["dynamicSolver"] = solver  # newton_counts reads it
+        if reuse_structural_jacobian and contact.supplies_jacobian:
+            ContactNewtonJacobian(mbs, contact).install(solver)
         with exudyn_silent():  # a failure returns ok = False
-            ok = mbs.SolveDynamic(settings, solverType=exu.DynamicSolverType.GeneralizedAlpha)
+            ok = solver.SolveSystem(mbs, settings)
     wall = _time.perf_counter() - wall0
     if bar is not None:
         bar.close()

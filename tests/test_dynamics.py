@@ -20,6 +20,7 @@ from railmodel.contact.tables import equivalent_conicity_kinematic, interpolate_
 from railmodel.contact.wheelset import PATCH_FIELDS, contact_law
 from railmodel.model.bodies import add_rigid_body
 from railmodel.model.contact_object import WheelRailContact
+from railmodel.model.newton_jacobian import ContactNewtonJacobian
 from railmodel.model.train import GRAVITY, build_train
 from railmodel.simulation import (
     DerailmentMonitor,
@@ -30,6 +31,7 @@ from railmodel.simulation import (
     outputs_dataset,
     run_dynamic,
     seat_on_rails,
+    solver_settings,
 )
 from railmodel.track import Alignment
 
@@ -48,21 +50,20 @@ def table_pose(cs, lateral):
     return float(roll[0]), float(height[0] - height[1])
 
 
-def run_wagon(setup, cs, s_front, duration, output_rate, wheelset_shift=0.0):
+def wagon_system(setup, cs, s_front, wheelset_shift=0.0):
     """One wagon with the contact object, seated on the rails, wheelsets optionally shifted laterally.
 
     Assembled from the runner's parts as :func:`railmodel.simulation.simulate`
-    does (build_train, WheelRailContact, seat_on_rails, run_dynamic), which
-    itself takes no initial disturbance and starts a curved run in the curving
-    equilibrium (railmodel.model.settling); this test starts without it.
+    does (build_train, WheelRailContact, seat_on_rails), which itself takes no
+    initial disturbance and starts a curved run in the curving equilibrium
+    (railmodel.model.settling); this helper starts without it.
 
     The shift moves every wheelset ``wheelset_shift`` m to the left in its
     track frame, with the rigid-contact roll and height of the contact table
     at that shift (the wheels touch both rails); bogie frames and carbody stay
     centred, so the primary lateral springs start deflected by the shift.
-    Returns the outputs Dataset and the derailment (or None).
+    Returns ``(mbs, model, contact)``, assembled.
     """
-    sim = setup.scenario.simulation
     alignment = setup.track.alignment
     mbs = exu.SystemContainer().AddSystem()
     model = build_train(mbs, setup.train, alignment, s_front=s_front, speed=setup.scenario.speed,
@@ -81,10 +82,17 @@ def run_wagon(setup, cs, s_front, duration, output_rate, wheelset_shift=0.0):
     wr = WheelRailContact(mbs, model.wheelset_nodes, alignment, contact_law, cs.params, fields=PATCH_FIELDS)
     seat_on_rails(mbs, model, wr, setup.train, GRAVITY)
     mbs.Assemble()
+    return mbs, model, wr
+
+
+def run_wagon(setup, cs, s_front, duration, output_rate, wheelset_shift=0.0, reuse_structural_jacobian=True):
+    """Run :func:`wagon_system` with the runner; returns the outputs Dataset and the derailment (or None)."""
+    sim = setup.scenario.simulation
+    mbs, model, wr = wagon_system(setup, cs, s_front, wheelset_shift)
     monitor = DerailmentMonitor(flangeway_clearance(cs.table) + sim.derailment.lateral_margin,
                                 flange_height(cs.wheel_profile), sim.derailment.lift_off_time)
     rec, derailment, _ = run_dynamic(mbs, wr, sim.time_step, duration, output_rate, monitor, cs.wheel_radius,
-                                     cs.half_distance)
+                                     cs.half_distance, reuse_structural_jacobian=reuse_structural_jacobian)
     return outputs_dataset(rec, wr, WheelLabels.of(model.wheelset_index)), derailment
 
 
@@ -272,3 +280,65 @@ def test_steady_curving_lateral_force_and_wheel_loads(wagon_setup, contact):
     assert speed == pytest.approx(wagon_setup.scenario.speed, rel=0.03)
     assert net == pytest.approx(wagon.mass * speed ** 2 / (4 * radius), rel=0.05)
     assert net == pytest.approx(9.5e3, rel=0.10)  # the quasi-static figure at 40 km/h, METHOD.md section 6
+
+
+#: wheelset shift of the Newton-Jacobian checks, m: every wheelset in flange contact on its left wheel
+#: (the table's flange zone touches from 5.1 mm; at 8 mm the left flange carries 21 kN at 0.96 rad)
+FLANGE_SHIFT = 8e-3
+
+
+def test_newton_jacobian_equals_exudyns_in_flange_contact(wagon_setup, contact):
+    """The reused-structure Newton matrix, freshly assembled, is Exudyn's own, in flange contact.
+
+    Reference: Exudyn's ``MainSolverImplicitSecondOrder.ComputeNewtonJacobian``
+    (generalized-alpha, step 1 ms) at the same state: the wagon with its
+    wheelsets 8 mm left (flange contact) at 40 km/h. Tolerance 1e-12 of the
+    largest entry (round-off of the same sums; measured 6e-16). The contact
+    blocks are a sizeable part of the matrix (largest change 870 against
+    3.2e6, on entries of order 1e3-1e4 in the wheelset rows), so a sign or
+    scale error in them, or the structural part counting them twice, fails.
+    """
+    mbs, _, wr = wagon_system(wagon_setup, contact, s_front=100.0, wheelset_shift=FLANGE_SHIFT)
+    solver = exu.MainSolverImplicitSecondOrder()
+    settings = solver_settings(1e-3, 0.01)
+    solver.InitializeSolver(mbs, settings)
+    solver.it.currentStepSize = 1e-3
+    solver.ComputeNewtonJacobian(mbs, settings)  # no user function installed: Exudyn's own
+    reference = np.array(solver.GetSystemJacobian())
+    newton = ContactNewtonJacobian(mbs, wr)
+    fresh = newton.matrix(solver)
+    scale = np.abs(reference).max()
+    assert np.abs(fresh - reference).max() <= 1e-12 * scale
+    contact_part = np.abs(reference - newton.structural_part(solver)).max()
+    assert contact_part > 1e-4 * scale
+    idx = wr.coordinate_indices(mbs)
+    wr.evaluate(np.asarray(mbs.systemData.GetODE2Coordinates())[idx],
+                np.asarray(mbs.systemData.GetODE2Coordinates_t())[idx])
+    loaded = wr.patches[..., wr.field_index["normal_force"]] > 0
+    assert (wr.patches[..., wr.field_index["contact_angle"]][loaded] > 0.5).any()  # a flange patch is loaded
+    assert (newton.updates, newton.structural_updates) == (1, 1)
+    newton.matrix(solver)
+    assert (newton.updates, newton.structural_updates) == (2, 1)  # the second update reuses the structure
+
+
+def test_newton_jacobian_reuse_leaves_the_run_unchanged(wagon_setup, contact):
+    """A 1 s flange-contact run gives the same motion with the reused structural Jacobian and with Exudyn's.
+
+    The wagon at 40 km/h on tangent track, its wheelsets started 6 mm left
+    (in flange contact; they swing back through the centre). Reference: the
+    same run with Exudyn assembling the whole Newton matrix at every update
+    (``reuse_structural_jacobian=False``). The Jacobian only steers the
+    Newton iteration; both runs meet the same residual tolerance (relative
+    1e-1, absolute 1 N), so they may differ by that tolerance's effect, which
+    is 26 micrometres (Exudyn's Jacobian at 1e-1 against 1e-3). Tolerance
+    10 micrometres on every wheelset's lateral displacement (measured 5.2;
+    0.2 at tolerance 1e-3) and 0.5 % on the largest |Y/Q| of any wheel sample
+    (measured 0.01 %).
+    """
+    runs = [run_wagon(wagon_setup, contact, s_front=100.0, duration=1.0, output_rate=500.0,
+                      wheelset_shift=6e-3, reuse_structural_jacobian=reuse) for reuse in (True, False)]
+    (reused, d0), (exudyn, d1) = runs
+    assert d0 is None and d1 is None
+    np.testing.assert_allclose(reused["wheelset_lateral"].values, exudyn["wheelset_lateral"].values, atol=1e-5)
+    y_q = [np.abs(ds["Y"].values / ds["Q"].values).max() for ds in (reused, exudyn)]
+    assert y_q[0] == pytest.approx(y_q[1], rel=5e-3)

@@ -388,6 +388,10 @@ class WheelRailContact:
         ))
         self.force_calls = 0
         self.jacobian_calls = 0
+        #: while True, the object reports no Jacobian to Exudyn (the structural part of the Newton
+        #: Jacobian is being computed: railmodel.model.newton_jacobian)
+        self.jacobian_left_out = False
+        self.supplies_jacobian = bool(jacobian)
 
     # -- Exudyn user functions ------------------------------------------------------------
 
@@ -401,16 +405,28 @@ class WheelRailContact:
         return self._force
 
     def _jacobian_function(self, mbs, t, itemNumber, q, q_t, fODE2, fODE2_t):
-        self.jacobian_calls += 1
-        self._jacobian(self.params, self.table, np.fromiter(q, float, self._ndof), np.fromiter(q_t, float, self._ndof),
-                       self.ref, self.s_guess,
-                       EPS_POSITION, EPS_ROTATION, EPS_VELOCITY, self._dq, self._dv, self._jacobian_scratch)
-        values = (-fODE2 * self._dq - fODE2_t * self._dv).ravel()
-        nz = values != 0.0  # Exudyn's sparse triplets may not hold zeros
         jac = exu.MatrixContainer()
+        if self.jacobian_left_out:
+            jac.SetWithSparseMatrix(np.zeros((0, 3)), self._ndof, self._ndof, useDenseMatrix=False)
+            return jac
+        dq, dv = self.jacobian_blocks(np.fromiter(q, float, self._ndof), np.fromiter(q_t, float, self._ndof))
+        values = (-fODE2 * dq - fODE2_t * dv).ravel()
+        nz = values != 0.0  # Exudyn's sparse triplets may not hold zeros
         jac.SetWithSparseMatrix(np.column_stack([self._rows[nz], self._cols[nz], values[nz]]),
                                 6 * self.n, 6 * self.n, useDenseMatrix=False)
         return jac
+
+    def jacobian_blocks(self, q, q_t):
+        """Per wheelset ``d f / d q`` and ``d f / d q_t`` (n, 6, 6) of the generalized force at ``q``, ``q_t``.
+
+        ``q`` (no reference values) and ``q_t`` as the force function gets
+        them (6 n,); rows are force components, columns coordinates; the
+        arrays are reused by the next call.
+        """
+        self.jacobian_calls += 1
+        self._jacobian(self.params, self.table, q, q_t, self.ref, self.s_guess,
+                       EPS_POSITION, EPS_ROTATION, EPS_VELOCITY, self._dq, self._dv, self._jacobian_scratch)
+        return self._dq, self._dv
 
     # -- outputs ------------------------------------------------------------------------------
 
