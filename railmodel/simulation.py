@@ -586,7 +586,7 @@ def simulate(setup, duration=None, progress=False, jacobian=True):
     from railmodel.model.bodies import NodeStates
     from railmodel.model.braking import EffortController
     from railmodel.model.contact_object import WheelRailContact
-    from railmodel.model.couplers import read_couplers
+    from railmodel.model.couplers import connector_forces
     from railmodel.scenario import assess_scenario
     from railmodel.model.settling import apply_equilibrium, curving_equilibrium
     from railmodel.model.train import GRAVITY, build_train
@@ -623,19 +623,13 @@ def simulate(setup, duration=None, progress=False, jacobian=True):
                               sc.wheel_rail_friction, GRAVITY)
 
     carbodies = NodeStates(mbs, [v.carbody_node for v in model.vehicles])
-    s_car = np.array([v.s_centre for v in model.vehicles], dtype=float)
 
     def train_probe(mbs_):
-        """Vehicle positions and speeds along the track, and the couplers' forces and angles."""
-        pos, rot, vel, _ = carbodies.read()
-        proj = alignment.project(pos, s_car)
-        s_car[:] = proj.s
-        out = {"vehicle_s": ("vehicle", proj.s), "vehicle_lateral": ("vehicle", proj.lateral),
-               "vehicle_speed": ("vehicle", np.einsum("ni,ni->n", proj.rotation[:, :, 0], vel))}
+        """Carbody states and coupler connector forces of a sample (the outputs follow in train_outputs)."""
+        c, c_t = carbodies.coordinates()
+        out = {"carbody_coordinates": ("vehicle", c), "carbody_velocities": ("vehicle", c_t)}
         if model.couplers:
-            read = read_couplers(mbs_, model.couplers, pos, rot)
-            out.update(coupler_force=("coupler", read[:, 0]), coupler_angle_front=("coupler", read[:, 1]),
-                       coupler_angle_rear=("coupler", read[:, 2]))
+            out["connector_forces"] = ("connector", connector_forces(mbs_, model.couplers))
         return out
 
     labels = WheelLabels.of(model.wheelset_index)
@@ -645,6 +639,7 @@ def simulate(setup, duration=None, progress=False, jacobian=True):
         cs.half_distance, effort=effort if effort.loads else None,
         probes=[train_probe], progress=progress,
         description=sc.name)
+    train_outputs(rec, model, alignment)
     attrs = {"scenario": sc.name, "scenario_file": str(setup.file), "speed_m_s": sc.speed,
              "braking_coefficient": sc.braking_coefficient, "traction_coefficient": sc.traction_coefficient,
              "coupler": sc.coupler, "time_step_s": sim.time_step, "output_rate_hz": sim.output_rate,
@@ -658,6 +653,41 @@ def simulate(setup, duration=None, progress=False, jacobian=True):
     stats["dof"] = int(model.dof)
     summary = summarise(ds, setup, derailment, stats, qs, _outer_side(alignment))
     return RunResult(ds, summary, derailment, stats)
+
+
+def train_outputs(rec, model, alignment):
+    """Vehicle and coupler outputs from the recorded carbody states and connector forces (in place).
+
+    Replaces the raw samples of ``simulate``'s train probe in
+    ``rec.probe_data`` with ``vehicle_s``, ``vehicle_lateral`` (carbody
+    centre projected onto the centre-line, m), ``vehicle_speed`` (along the
+    track, m/s) and, with couplers, ``coupler_force`` (N, + tension),
+    ``coupler_angle_front``, ``coupler_angle_rear`` (rad), all samples at
+    once: the projection starts from the mean track position of each
+    vehicle's wheelsets in the same sample.
+    """
+    from railmodel.model.bodies import poses
+    from railmodel.model.couplers import coupler_outputs
+
+    n = rec.n
+    c = rec.probe_data.pop("carbody_coordinates")[1][:n]
+    c_t = rec.probe_data.pop("carbody_velocities")[1][:n]
+    pos, rot, vel, _ = poses(c, c_t)
+    points = pos.reshape(-1, 3)
+    guess = rec.kin["s"][:n].reshape(n, len(model.vehicles), -1).mean(axis=2).ravel()
+    lost = ~np.isfinite(guess)
+    if lost.any():
+        guess[lost] = alignment.nearest_sample(points[lost])
+    proj = alignment.project(points, s_guess=guess)
+    shape = pos.shape[:2]
+    speed = np.einsum("ni,ni->n", proj.rotation[:, :, 0], vel.reshape(-1, 3))
+    rec.probe_data.update(vehicle_s=("vehicle", np.asarray(proj.s).reshape(shape)),
+                          vehicle_lateral=("vehicle", np.asarray(proj.lateral).reshape(shape)),
+                          vehicle_speed=("vehicle", speed.reshape(shape)))
+    if model.couplers:
+        out = coupler_outputs(model.couplers, rec.probe_data.pop("connector_forces")[1][:n], pos, rot)
+        rec.probe_data.update(coupler_force=("coupler", out[..., 0]), coupler_angle_front=("coupler", out[..., 1]),
+                              coupler_angle_rear=("coupler", out[..., 2]))
 
 
 def summarise(ds, setup, derailment, stats, quasi_static, outer_side):

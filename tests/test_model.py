@@ -190,6 +190,19 @@ def test_placement_in_a_curve(setup):
         assert abs(force) < 1.0
         # steady curve: coupler angle L_v / (2R) with L_v = 2A + 2B + D = 24.96 m (METHOD.md section 5)
         assert abs(phi_front) == pytest.approx(24.958 / (2 * R), rel=0.02)
+    # the form over many samples (the runner's train_outputs) gives the single reads, sample by sample
+    from railmodel.model.bodies import NodeStates, poses
+    from railmodel.model.couplers import connector_forces, coupler_outputs, read_couplers
+
+    c, c_t = NodeStates(mbs, [vm.carbody_node for vm in train.vehicles]).coordinates()
+    pos, rot, _, _ = poses(np.stack([c, c]), np.stack([c_t, c_t]))
+    f = connector_forces(mbs, train.couplers) + 100.0  # some tension in every connector
+    single = coupler_outputs(train.couplers, f, pos[0], rot[0])
+    batch = coupler_outputs(train.couplers, np.stack([f, 2 * f]), pos, rot)
+    np.testing.assert_allclose(batch[0], single, rtol=1e-12)
+    np.testing.assert_allclose(batch[1, :, 0], 2 * single[:, 0], rtol=1e-12)
+    np.testing.assert_allclose(batch[1, :, 1:], single[:, 1:], rtol=1e-12)
+    np.testing.assert_allclose(read_couplers(mbs, train.couplers, pos[0], rot[0])[:, 1:], single[:, 1:], rtol=1e-12)
 
 
 def test_springs_follow_the_track_through_a_curve(setup):

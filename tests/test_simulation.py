@@ -133,6 +133,13 @@ def test_full_train_one_second(tmp_path):
     assert (ds.sizes["wheel"], ds.sizes["coupler"], ds.sizes["vehicle"]) == (64, 7, 8)
     weight = sum(v.mass for v in setup.train.vehicles) * 9.80665
     assert ds["Q"].values[-1].sum() == pytest.approx(weight, rel=0.02)
+    # vehicle outputs (derived from the recorded carbody states after the run): the train starts at the
+    # scenario's speed, in vehicle order behind the first, on the centre-line, and travels V t
+    speed = setup.scenario.speed
+    np.testing.assert_allclose(ds["vehicle_speed"].values[0], speed, rtol=1e-6)
+    assert np.all(np.diff(ds["vehicle_s"].values[0]) < -20.0)
+    assert np.abs(ds["vehicle_lateral"].values[0]).max() < 1e-6
+    np.testing.assert_allclose(ds["vehicle_s"].values[-1] - ds["vehicle_s"].values[0], speed * 1.0, rtol=0.01)
     for key in ("max_Y_Q", "max_Y_Q_raw", "max_Y_N", "governing_wheel", "quasi_static_Y_Q", "dmc", "nadal_limit",
                 "derailed", "sim_time_s", "wall_s", "wheels"):
         assert key in s

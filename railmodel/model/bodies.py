@@ -196,9 +196,23 @@ class NodeStates:
         self.rows = np.array([mbs.GetNodeODE2Index(int(n)) for n in nodes])[:, None] + np.arange(6)
         self.reference = np.array([mbs.GetNodeParameter(int(n), "referenceCoordinates") for n in nodes], float)
 
+    def coordinates(self):
+        """Node coordinates (reference included) and their velocities, (n, 6) each, of the current state."""
+        sd = self.mbs.systemData
+        return self.reference + sd.GetODE2Coordinates()[self.rows], sd.GetODE2Coordinates_t()[self.rows]
+
     def read(self):
         """``(position, rotation, velocity, angular_velocity_body)``: (n, 3), (n, 3, 3), (n, 3), (n, 3)."""
-        sd = self.mbs.systemData
-        c = self.reference + sd.GetODE2Coordinates()[self.rows]
-        c_t = sd.GetODE2Coordinates_t()[self.rows]
-        return c[:, :3], rotation_matrices(c[:, 3:]), c_t[:, :3], c_t[:, 3:]
+        return poses(*self.coordinates())
+
+
+def poses(coordinates, velocities):
+    """``(position, rotation, velocity, angular_velocity_body)`` from rotation-vector node coordinates.
+
+    ``coordinates`` (reference included) and ``velocities`` (..., 6) as
+    :meth:`NodeStates.coordinates` gives them, any leading dimensions (e.g.
+    time samples x nodes); rotation matrices (..., 3, 3).
+    """
+    rv = np.ascontiguousarray(coordinates[..., 3:]).reshape(-1, 3)
+    rotation = rotation_matrices(rv).reshape(coordinates.shape[:-1] + (3, 3))
+    return coordinates[..., :3], rotation, velocities[..., :3], velocities[..., 3:]

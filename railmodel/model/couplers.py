@@ -54,7 +54,7 @@ Buffers and chain (screw coupler, preloaded)
 The nonlinear laws (:mod:`railmodel.model.force_laws`) are Exudyn symbolic
 user functions.
 
-Outputs (:func:`read_couplers`, :meth:`CouplerModel.read`): the coupler force (N, + tension), and
+Outputs (:func:`coupler_outputs`, :func:`read_couplers`, :meth:`CouplerModel.read`): the coupler force (N, + tension), and
 the coupler angle at each carbody: the horizontal angle between the coupler
 line (pointing forward) and the carbody's longitudinal axis, rad, positive when
 the coupler line points to the left of the carbody axis;
@@ -99,46 +99,58 @@ class CouplerModel:
         (rear) marker, which points rearwards like every connector of a
         coupler.
         """
-        f = np.array([mbs.GetObjectOutput(o, exu.OutputVariableType.Force) for o in self.objects.values()])
+        f = connector_forces(mbs, [self])
         return dict(zip(self.objects, _tensions(f, np.broadcast_to(line, f.shape)).tolist()))
 
 
 def _tensions(forces, lines):
-    """Tensions (N, + tension) of connectors from their ``Force`` outputs (e, 3) and forward lines (e, 3)."""
-    return -np.copysign(np.linalg.norm(forces, axis=1), np.einsum("ei,ei->e", forces, lines))
+    """Tensions (N, + tension) of connectors from their ``Force`` outputs (..., e, 3) and forward lines (..., e, 3)."""
+    return -np.copysign(np.linalg.norm(forces, axis=-1), np.einsum("...i,...i->...", forces, lines))
 
 
-def read_couplers(mbs, couplers, positions, rotations):
-    """Coupler forces and coupler angles of several couplers at once.
+def connector_forces(mbs, couplers):
+    """``Force`` outputs (e, 3) of the couplers' connectors, in :func:`coupler_outputs` order, N."""
+    return np.array([mbs.GetObjectOutput(o, exu.OutputVariableType.Force) for c in couplers for o in c.objects.values()])
+
+
+def coupler_outputs(couplers, forces, positions, rotations):
+    """Coupler forces and coupler angles of several couplers from their connector forces and carbody poses.
 
     Parameters
     ----------
-    mbs : exudyn.MainSystem
     couplers : sequence of CouplerModel
-    positions, rotations : numpy.ndarray, shapes (n, 3) and (n, 3, 3)
+    forces : numpy.ndarray, shape (..., e, 3)
+        The connectors' ``Force`` outputs (:func:`connector_forces`), N.
+    positions, rotations : numpy.ndarray, shapes (..., n, 3) and (..., n, 3, 3)
         Carbody positions (m) and rotation matrices, indexed by the couplers'
         ``vehicles`` (e.g. every carbody of the train in vehicle order, from
-        :class:`railmodel.model.bodies.NodeStates`).
+        :class:`railmodel.model.bodies.NodeStates`). Leading dimensions (e.g.
+        time samples) are carried through.
 
     Returns
     -------
-    numpy.ndarray, shape (len(couplers), 3)
+    numpy.ndarray, shape (..., len(couplers), 3)
         Per coupler: the force (N, + tension: the sum of its connectors'
         tensions, :meth:`CouplerModel.element_forces`), the coupler angle at
         the front and at the rear carbody (rad, module docstring).
     """
     pair = np.array([c.vehicles for c in couplers])
     local = np.array([c.line_points for c in couplers])  # (m, 2, 3)
-    ends = positions[pair] + np.einsum("mkij,mkj->mki", rotations[pair], local)
-    line = ends[:, 0] - ends[:, 1]  # forward along each coupler
+    rot = rotations[..., pair, :, :]  # (..., m, 2, 3, 3)
+    ends = positions[..., pair, :] + np.einsum("...mkij,mkj->...mki", rot, local)
+    line = ends[..., 0, :] - ends[..., 1, :]  # forward along each coupler
     owner = np.array([k for k, c in enumerate(couplers) for _ in c.objects])
-    f = np.array([mbs.GetObjectOutput(o, exu.OutputVariableType.Force) for c in couplers for o in c.objects.values()])
-    tension = _tensions(f, line[owner])
-    out = np.empty((len(couplers), 3))
-    out[:, 0] = np.bincount(owner, weights=tension, minlength=len(couplers))
-    body_heading = np.arctan2(rotations[pair][..., 1, 0], rotations[pair][..., 0, 0])
-    out[:, 1:] = (np.arctan2(line[:, 1], line[:, 0])[:, None] - body_heading + np.pi) % (2 * np.pi) - np.pi
+    tension = _tensions(forces, line[..., owner, :])
+    out = np.empty(line.shape[:-1] + (3,))
+    out[..., 0] = tension @ (owner[:, None] == np.arange(len(couplers))[None, :])
+    body_heading = np.arctan2(rot[..., 1, 0], rot[..., 0, 0])
+    out[..., 1:] = (np.arctan2(line[..., 1], line[..., 0])[..., None] - body_heading + np.pi) % (2 * np.pi) - np.pi
     return out
+
+
+def read_couplers(mbs, couplers, positions, rotations):
+    """:func:`coupler_outputs` of the current state of ``mbs`` (poses of one instant, (n, 3) and (n, 3, 3))."""
+    return coupler_outputs(couplers, connector_forces(mbs, couplers), positions, rotations)
 
 
 def free_lengths(coupler):
