@@ -112,18 +112,20 @@ class DerailmentMonitor:
             Wheel index ``2 * wheelset + side`` (side 0 left, 1 right).
         """
         rise = np.asarray(rise, dtype=float)
-        climb = rise > self.flange_height
-        if climb.any():
-            w = int(np.argmax(np.where(climb, rise, -np.inf)))
+        if rise.max() > self.flange_height:  # NaN compares False, as below: no criterion on a lost state
+            w = int(np.argmax(np.where(rise > self.flange_height, rise, -np.inf)))
             return Derailment(t, w, "flange climb", float(rise.flat[w]))
         lateral = np.abs(np.asarray(lateral, dtype=float))
-        if (lateral > self.lateral_limit).any():
+        if lateral.max() > self.lateral_limit:
             k = int(np.argmax(lateral))
-            side = 0 if np.asarray(rise)[k, 0] >= np.asarray(rise)[k, 1] else 1
+            side = 0 if rise[k, 0] >= rise[k, 1] else 1
             return Derailment(t, 2 * k + side, "lateral displacement", float(lateral[k]))
         unloaded = np.asarray(normal_force, dtype=float).ravel() <= 0.0
         if self._airborne_since is None:
             self._airborne_since = np.full(unloaded.shape, np.inf)
+        if not unloaded.any():
+            self._airborne_since.fill(np.inf)
+            return None
         self._airborne_since = np.where(unloaded, np.minimum(self._airborne_since, t), np.inf)
         airborne = t - self._airborne_since
         if (airborne > self.lift_off_time).any():
@@ -152,7 +154,10 @@ def wheel_rise(vertical, roll, wheel_radius, half_distance):
     """
     base = np.asarray(vertical, dtype=float) - wheel_radius
     lift = np.asarray(half_distance, dtype=float) * np.sin(np.asarray(roll, dtype=float))
-    return np.stack([base + lift, base - lift], axis=-1)
+    out = np.empty(np.broadcast(base, lift).shape + (2,))
+    np.add(base, lift, out=out[..., 0])
+    np.subtract(base, lift, out=out[..., 1])
+    return out
 
 
 # --- the contact law for a scenario ------------------------------------------------------------------
@@ -331,19 +336,20 @@ class _Recorder:
         self.n = 0
         self.time = np.full(n_samples, np.nan)
         self.patches = np.full((n_samples, n_wheelsets, 2, n_patches, n_fields), np.nan)
-        self.kin = {k: np.full((n_samples, n_wheelsets), np.nan) for k in KINEMATICS}
+        self.kin_array = np.full((n_samples, n_wheelsets, len(KINEMATICS)), np.nan)
+        self.kin = {k: self.kin_array[..., i] for i, k in enumerate(KINEMATICS)}  # views by name
         self.effort = np.full(n_samples, np.nan)
         self.probes = probes
         self.probe_data = {}  # name -> (dimension, array (n_samples, size))
 
     def add(self, t, patches, kin, effort, mbs):
+        """One sample: ``patches`` and ``kin`` (n_wheelsets, len(KINEMATICS)) arrays of the contact object."""
         i = self.n
         if i >= len(self.time):
             return
         self.time[i] = t
         self.patches[i] = patches
-        for k, v in kin.items():
-            self.kin[k][i] = v
+        self.kin_array[i] = kin
         self.effort[i] = effort
         for probe in self.probes:
             for name, (dim, value) in probe(mbs).items():
@@ -404,13 +410,16 @@ def run_dynamic(mbs, contact, time_step, duration, output_rate, monitor, wheel_r
         bar = tqdm(total=round(duration, 6), unit="s sim", desc=description, leave=False,
                    bar_format="{l_bar}{bar}| {n:.2f}/{total:.2f} s [{elapsed}<{remaining}]")
 
+    normal_force = contact.field_index["normal_force"]
+    lateral, vertical, roll = (KINEMATICS.index(k) for k in ("lateral", "vertical", "roll"))
+
     def sample(t):
         contact.record(mbs, indices)  # fills contact.patches and the wheelset states
-        kin = contact.kinematics()
+        kin = contact.kinematics_array
         rec.add(t, contact.patches, kin, state["factor"], mbs)
-        normal = contact.patches[..., contact.field_index["normal_force"]].sum(axis=-1)
-        rise = wheel_rise(kin["vertical"], kin["roll"], wheel_radius, half_distance)
-        found = monitor.check(t, kin["lateral"], rise, normal)
+        normal = contact.patches[..., normal_force].sum(axis=-1)
+        rise = wheel_rise(kin[:, vertical], kin[:, roll], wheel_radius, half_distance)
+        found = monitor.check(t, kin[:, lateral], rise, normal)
         if found is None and contact.lost:
             found = Derailment(t, None, "wheelset off the track")
         if found is not None:

@@ -457,7 +457,7 @@ class WheelRailContact:
         """
         q, q_t = self.state(mbs, indices)
         last = self._last_state
-        if last is not None and np.array_equal(q, last[0]) and np.array_equal(q_t, last[1]):
+        if last is not None and (q == last[0]).all() and (q_t == last[1]).all():
             self.patches[...] = self._scratch
             self._kin[...] = self._kin_scratch
         else:
@@ -477,6 +477,11 @@ class WheelRailContact:
             ``spin`` angular velocity about the axle (rad/s).
         """
         return {name: self._kin[:, i].copy() for i, name in enumerate(KINEMATICS)}
+
+    @property
+    def kinematics_array(self):
+        """The states of :meth:`kinematics` as one (n, len(KINEMATICS)) array (a view: read, do not keep)."""
+        return self._kin
 
     def state(self, mbs, indices):
         """Node coordinates and velocities of the wheelsets in the current state of ``mbs``."""
