@@ -79,7 +79,9 @@ def train_benchmark(scenario=DEFAULT_SCENARIO, duration=10.0, progress=False):
     dict
         ``sim_time_s``, ``wall_s``, ``floor_wall_s``, ``ratio_vs_floor``,
         ``dof``, ``steps``, ``floor_steps``, ``setup_s``, ``force_calls``,
-        ``jacobian_calls``, ``newton_iterations``, ``jacobian_updates`` and
+        ``jacobian_calls``, ``newton_iterations``, ``jacobian_updates``,
+        ``structural_jacobian_updates`` (updates that recomputed the
+        suspension's part of the Newton matrix) and
         the floor's ``floor_newton_iterations``, ``floor_jacobian_updates``
         (Exudyn's counts: the iterations per step and the Jacobian updates
         that make the ratio), ``derailed``, ``max_Y_Q``, ``scenario``.
@@ -111,6 +113,7 @@ def train_benchmark(scenario=DEFAULT_SCENARIO, duration=10.0, progress=False):
         "jacobian_calls": st["jacobian_calls"],
         "newton_iterations": st["newton_iterations"],
         "jacobian_updates": st["jacobian_updates"],
+        "structural_jacobian_updates": st["structural_jacobian_updates"],
         "floor_newton_iterations": floor_counts["newton_iterations"],
         "floor_jacobian_updates": floor_counts["jacobian_updates"],
         "derailed": result.summary["derailed"],

@@ -394,7 +394,10 @@ def run_dynamic(mbs, contact, time_step, duration, output_rate, monitor, wheel_r
     recorder : _Recorder
     derailment : Derailment or None
     stats : dict
-        ``steps``, ``force_calls``, ``jacobian_calls``, ``wall_s``, ``sim_time_s``.
+        ``steps``, ``force_calls``, ``jacobian_calls``, ``wall_s``, ``sim_time_s``,
+        Exudyn's ``newton_iterations`` and ``jacobian_updates``, and
+        ``structural_jacobian_updates`` (those of the updates that recomputed
+        the suspension's part, :class:`ContactNewtonJacobian`; 0 without it).
     """
     import exudyn as exu
 
@@ -449,11 +452,13 @@ def run_dynamic(mbs, contact, time_step, duration, output_rate, monitor, wheel_r
     calls0 = (contact.force_calls, contact.jacobian_calls)
     wall0 = _time.perf_counter()
     ok = True
+    newton = None
     if state["derailment"] is None:
         solver = exu.MainSolverImplicitSecondOrder()
         mbs.sys["dynamicSolver"] = solver  # newton_counts reads it
         if reuse_structural_jacobian and contact.supplies_jacobian:
-            ContactNewtonJacobian(mbs, contact).install(solver)
+            newton = ContactNewtonJacobian(mbs, contact)
+            newton.install(solver)
         with exudyn_silent():  # a failure returns ok = False
             ok = solver.SolveSystem(mbs, settings)
     wall = _time.perf_counter() - wall0
@@ -463,7 +468,8 @@ def run_dynamic(mbs, contact, time_step, duration, output_rate, monitor, wheel_r
         state["derailment"] = Derailment(state["t"], None, "solver failure")
     stats = {"steps": state["steps"], "force_calls": contact.force_calls - calls0[0],
              "jacobian_calls": contact.jacobian_calls - calls0[1], "wall_s": wall,
-             "sim_time_s": round(float(state["t"]), 9), **newton_counts(mbs)}
+             "sim_time_s": round(float(state["t"]), 9), **newton_counts(mbs),
+             "structural_jacobian_updates": newton.structural_updates if newton is not None else 0}
     return rec, state["derailment"], stats
 
 

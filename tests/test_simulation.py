@@ -129,6 +129,11 @@ def test_full_train_one_second(tmp_path):
     assert s["sim_time_s"] == pytest.approx(1.0, abs=1e-6)
     # Exudyn's counts: at least one Newton iteration per step, at least the first Jacobian
     assert result.stats["newton_iterations"] >= result.stats["steps"] - 1 and result.stats["jacobian_updates"] >= 1
+    # the Newton matrix reuses the suspension's part: recomputed at the first update, at every 8th and
+    # after a step-size change (each halved step of the adaptive stepping adds at most two)
+    st = result.stats
+    changes = 2 * (st["steps"] - 1000)
+    assert 1 <= st["structural_jacobian_updates"] <= 1 + st["jacobian_updates"] // 8 + changes
     ds = result.dataset
     assert (ds.sizes["wheel"], ds.sizes["coupler"], ds.sizes["vehicle"]) == (64, 7, 8)
     weight = sum(v.mass for v in setup.train.vehicles) * 9.80665
