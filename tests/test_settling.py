@@ -13,11 +13,13 @@ import pytest
 from railmodel.contact.wheelset import PATCH_FIELDS, contact_law
 from railmodel.model.bodies import BOGIE, CARBODY
 from railmodel.model.contact_object import WheelRailContact
+from railmodel.model import settling
 from railmodel.model.settling import apply_equilibrium, curving_equilibrium
 from railmodel.model.train import GRAVITY, build_train
 from railmodel.scenario import assess_scenario
 from railmodel.simulation import (
     DerailmentMonitor,
+    SimulationError,
     contact_setup,
     flange_height,
     flangeway_clearance,
@@ -199,3 +201,86 @@ def test_curving_equilibrium_with_the_bump_stops_engaged(wagon_setup):
     for bogie in (0, 1):
         measured = abs(shear(mbs, model, air_spring.position[2], bogie=bogie))
         assert 0.030 < measured < 0.127
+
+
+def _settled_train_state(setup, s_front, equilibrium):
+    """Carbody lateral offsets from the centre-line (m) and coupler forces (N) of a train in ``equilibrium``."""
+    from railmodel.model.bodies import NodeStates
+    from railmodel.model.couplers import read_couplers
+
+    alignment = setup.track.alignment
+    mbs = exu.SystemContainer().AddSystem()
+    model = build_train(mbs, setup.train, alignment, s_front=s_front, speed=setup.scenario.speed,
+                        wheel_rail="springs")
+    apply_equilibrium(mbs, model, equilibrium)
+    mbs.Assemble()
+    pos, rot, _, _ = NodeStates(mbs, [v.carbody_node for v in model.vehicles]).read()
+    lateral = alignment.project(pos, s_guess=np.array([v.s_centre for v in model.vehicles])).lateral
+    return np.asarray(lateral), read_couplers(mbs, model.couplers, pos, rot)[:, 0]
+
+
+def test_relaxation_finds_the_static_equilibrium(buffer_chain_curve):
+    """Dynamic relaxation (the fallback of the static solve) gives the static solve's equilibrium.
+
+    The buffer-and-chain train at 40 km/h with its locomotive 220 m into the
+    R = 260 m arc (start 530 m), where Exudyn's static solve converges.
+    Reference: that static solution. Compared where it matters for the start
+    of the run, the carbodies' lateral offsets from the centre-line (0.13 m
+    inward: the chord) and the coupler forces. Tolerance 0.05 mm and 50 N
+    (the relaxation stops with every damper force below 10 N, then Newton
+    polishes from there; the whole train's position along the track, held by
+    tangent springs of 100 N/m per wheelset, is found to about 0.5 mm);
+    measured 8 micrometres and 30 N.
+    """
+    setup = buffer_chain_curve
+    speed = setup.scenario.speed
+    alignment = setup.track.alignment
+    static = settling._static_curving(setup.train, alignment, 530.0, speed, GRAVITY, True, "static")
+    relaxed = settling._static_curving(setup.train, alignment, 530.0, speed, GRAVITY, True, "relaxation")
+    lateral_s, force_s = _settled_train_state(setup, 530.0, static)
+    lateral_r, force_r = _settled_train_state(setup, 530.0, relaxed)
+    assert np.all(lateral_s < -0.12)  # the chord's offset in R = 260 m: the train did settle in the arc
+    np.testing.assert_allclose(lateral_r, lateral_s, atol=5e-5)
+    np.testing.assert_allclose(force_r, force_s, atol=50.0)
+
+
+def test_buffer_chain_train_in_the_transition_settles(buffer_chain_curve):
+    """A buffer-and-chain train standing partly in the transition curve settles with rolling wheelsets.
+
+    Start 330 m: the locomotive's bogie pivots in the arc (311.8-329.2 m),
+    wagons 1-2 in the transition (250-310 m), wagons 3-7 on the straight.
+    There Exudyn's Newton iteration from the placement cycles between the
+    states of a just-touching buffer and does not converge (the first
+    assertion: this test exercises the relaxation); the relaxation and Newton
+    from its state of rest find the equilibrium, so no warning (the held
+    fallback warns). References: the train stretches until its couplers carry
+    no net force (the placement leaves the first coupling 89 kN in
+    compression: the curve's geometry on free lengths from the straight; the
+    arc-only start settles at 0.4-0.6 kN): below 2 kN, measured 0.8 kN; the
+    locomotive sways out as in the arc-only start (-136.4 mm from the
+    centre-line at its centre; 1 mm, measured 0.3 mm); the vehicles on the
+    straight stay on the centre-line (1 mm, measured 0.02 mm).
+    """
+    import warnings
+
+    setup = buffer_chain_curve
+    speed = setup.scenario.speed
+    alignment = setup.track.alignment
+    with pytest.raises(SimulationError, match="did not converge"):
+        settling._static_curving(setup.train, alignment, 330.0, speed, GRAVITY, True, "static")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        equilibrium = curving_equilibrium(setup.train, alignment, 330.0, speed)
+    lateral, force = _settled_train_state(setup, 330.0, equilibrium)
+    assert np.abs(force).max() < 2e3
+    assert lateral[0] == pytest.approx(-0.1364, abs=1e-3)
+    np.testing.assert_allclose(lateral[3:], 0.0, atol=1e-3)
+
+
+@pytest.fixture(scope="module")
+def buffer_chain_curve():
+    """The curve scenario's full train with buffers and chain."""
+    from railmodel.config import load_scenario
+    from conftest import SCENARIOS
+
+    return load_scenario(SCENARIOS / "curve_braking.yaml", coupler="buffer_chain")

@@ -35,9 +35,18 @@ sway at 40 km/h (their pivots move apart along the angled coupler), both
 released at the start of the dynamic run. The free longitudinal motion of
 the whole train is fixed by a soft spring per wheelset along the tangent
 (:data:`WHEELSET_TANGENT_STIFFNESS`), which centres the stretch on the
-train (their forces sum to zero) at a negligible residual force. Where
-that solve fails (seen for trains standing partly in the transition curve)
-the wheelsets are held in all six coordinates instead, with a warning.
+train (their forces sum to zero) at a negligible residual force.
+
+Where Newton's method does not converge (it cycles between the states of a
+buffer that is just touching, seen for buffer-and-chain trains standing
+partly in the transition curve) the same model is brought to rest by
+*dynamic relaxation*: integrated from rest with the loads applied and a
+damper from every body to the ground (near critical for the carbody sway and
+roll modes, :data:`RELAXATION_FREQUENCY`), which exert no force at rest,
+until every damper force is below :data:`RELAXATION_FORCE_TOLERANCE`; the
+state it comes to rest in is the static equilibrium, whatever the kinks of
+the force laws. Only where that also fails are the wheelsets held in all six
+coordinates instead, with a warning.
 :func:`apply_equilibrium` copies the carbody and bogie-frame coordinates
 of the solution (lateral, vertical, longitudinal, roll, pitch and yaw
 relative to the placement) into the initial coordinates of the dynamic
@@ -63,9 +72,16 @@ import warnings
 
 import numpy as np
 import exudyn as exu
-from exudyn.itemInterface import LoadForceVector, MarkerBodyRigid, ObjectConnectorCartesianSpringDamper, ObjectJointGeneric
+from exudyn.itemInterface import (
+    LoadForceVector,
+    MarkerBodyRigid,
+    ObjectConnectorCartesianSpringDamper,
+    ObjectConnectorRigidBodySpringDamper,
+    ObjectJointGeneric,
+)
 from scipy.spatial.transform import Rotation
 
+from railmodel.model import exudyn_silent
 from railmodel.model.bodies import WHEELSET, place_on_track
 from railmodel.model.train import GRAVITY, NEWTON_ABSOLUTE_TOLERANCE, build_train
 from railmodel.simulation import SimulationError
@@ -74,6 +90,18 @@ from railmodel.simulation import SimulationError
 #: static solve, N/m (a numerical device: the springs of the vehicles ahead of a coupler load it with
 #: about 0.1 kN, 0.1 % of the forces of a buffer-and-chain train in R = 260 m, whose end vehicles move by 0.13 m)
 WHEELSET_TANGENT_STIFFNESS = 1.0e2
+
+#: dynamic relaxation (module docstring): every body gets a damper to the ground of 2 m omega
+#: (translations) and 2 J_i omega (rotations, principal inertias) with omega = 2 pi f, f in Hz: about
+#: critical for the carbody sway, roll and bounce modes (0.4-0.8 Hz, docs/validation.md), overdamped
+#: for the faster ones
+RELAXATION_FREQUENCY = 0.5
+#: time step (s) and longest relaxation (s simulated)
+RELAXATION_STEP = 5e-3
+RELAXATION_TIME = 60.0
+#: the relaxation has ended when every damper force (N) and moment (N m) is below this: against
+#: suspension forces of 1e4-1e5 N, a carbody 0.04 mm from rest on its secondary lateral stiffness
+RELAXATION_FORCE_TOLERANCE = 10.0
 
 
 def centrifugal_force(mass, speed, curvature, left_normal):
@@ -131,23 +159,36 @@ def curving_equilibrium(train_setup, track, s_front, speed, gravity=GRAVITY):
         Empty when no body needs a load (zero curvature and cant everywhere
         the train stands): the placement is then the equilibrium.
 
-    Warns and falls back to wheelsets held in all six coordinates (the
-    couplers then keep the forces of the unstretched train) where the solve
-    with rolling wheelsets does not converge: Newton, with Exudyn's
-    approximate connector Jacobian, does not always find the stretched train
-    of one standing partly in a transition curve.
+    Newton's method first, then dynamic relaxation (module docstring), with
+    the wheelsets free to roll along the track; where neither converges,
+    warns and falls back to wheelsets held in all six coordinates (the
+    couplers then keep the forces of the unstretched train). Raises
+    :class:`railmodel.simulation.SimulationError` when no method finds the
+    equilibrium.
     """
-    try:
-        return _static_curving(train_setup, track, s_front, speed, gravity, rolling=True)
-    except SimulationError:
-        warnings.warn(f"quasi-static curving equilibrium at start position {s_front} m, speed {speed} m/s: no "
-                      "convergence with the wheelsets free to roll along the track; settled with them held, so the "
-                      "couplers start with the forces of the unstretched train", RuntimeWarning, stacklevel=2)
-        return _static_curving(train_setup, track, s_front, speed, gravity, rolling=False)
+    for rolling in (True, False):
+        for method in ("static", "relaxation"):
+            try:
+                out = _static_curving(train_setup, track, s_front, speed, gravity, rolling, method)
+            except SimulationError:
+                continue
+            if not rolling:
+                warnings.warn(f"quasi-static curving equilibrium at start position {s_front} m, speed {speed} m/s: no "
+                              "convergence with the wheelsets free to roll along the track; settled with them held, "
+                              "so the couplers start with the forces of the unstretched train", RuntimeWarning,
+                              stacklevel=2)
+            return out
+    raise SimulationError(f"quasi-static curving equilibrium at start position {s_front} m, speed {speed} m/s: "
+                          "neither the static solve nor the dynamic relaxation converged, with the wheelsets rolling "
+                          "or held (simulation.start_position, speed)")
 
 
-def _static_curving(train_setup, track, s_front, speed, gravity, rolling):
-    """:func:`curving_equilibrium` with the wheelsets free along the tangent (``rolling``) or held."""
+def _static_curving(train_setup, track, s_front, speed, gravity, rolling, method="static"):
+    """:func:`curving_equilibrium` with the wheelsets free along the tangent (``rolling``) or held.
+
+    ``method``: ``"static"`` (Exudyn's static solver) or ``"relaxation"``
+    (:func:`_relax`). Raises SimulationError when it does not converge.
+    """
     mbs = exu.SystemContainer().AddSystem()
     model = build_train(mbs, train_setup, track, s_front=s_front, speed=speed, wheel_rail="springs",
                         gravity=gravity)
@@ -177,6 +218,27 @@ def _static_curving(train_setup, track, s_front, speed, gravity, rolling):
                 mbs.AddLoad(LoadForceVector(markerNumber=marker, loadVector=list(force), bodyFixed=False))
     if not loaded:
         return {}
+    where = f"start position {s_front} m, speed {speed} m/s"
+    if method == "relaxation":
+        _relax(mbs, model, track, where)
+        # Newton from the state at rest finds the exact equilibrium where it converges (it does for the
+        # buffer-and-chain trains whose solve from the placement cycles); else the state at rest is kept
+        relaxed = np.array(mbs.systemData.GetODE2Coordinates())
+        for vm in model.vehicles:
+            for node in vm.nodes.values():
+                i = mbs.GetNodeODE2Index(node)
+                mbs.SetNodeParameter(node, "initialCoordinates", list(relaxed[i:i + 6]))
+        try:
+            _solve_static(mbs, where)
+        except SimulationError:
+            mbs.systemData.SetODE2Coordinates(list(relaxed))
+    else:
+        _solve_static(mbs, where)
+    return _settled_coordinates(mbs, model, wheelsets, track)
+
+
+def _solve_static(mbs, where):
+    """Exudyn's static solve of the assembled-to-be curving model; SimulationError if it fails."""
     mbs.Assemble()
     settings = exu.SimulationSettings()
     static = settings.staticSolver
@@ -190,12 +252,88 @@ def _static_curving(train_setup, track, s_front, speed, gravity, rolling):
     static.verboseMode = 0
     settings.linearSolver.solverType = exu.LinearSolverType.EigenSparse
     try:
-        converged = mbs.SolveStatic(settings)
+        with exudyn_silent():  # a failure is reported by the SimulationError below, not on stdout
+            converged = mbs.SolveStatic(settings)
     except exu.SolverError:
         converged = False
     if not converged:
-        raise SimulationError(f"static solve of the quasi-static curving equilibrium at start position {s_front} m, "
-                              f"speed {speed} m/s did not converge (simulation.start_position, speed)")
+        raise SimulationError(f"static solve of the quasi-static curving equilibrium at {where} did not converge "
+                              "(simulation.start_position, speed)")
+
+
+def _relax(mbs, model, track, where):
+    """Dynamic relaxation of the curving model (module docstring); SimulationError if it does not come to rest.
+
+    The model is built with the train's speed (the centrifugal loads) but
+    starts from rest here; a damper from each body to the ground at its
+    placement damps every motion and exerts no force at rest. The whole
+    train's motion along the track is left out of the rest criterion: on the
+    soft tangent springs of the rolling wheelsets it comes to rest only over
+    minutes, and the forces it leaves (its damper forces, summed over the
+    train: about 2 m_train omega times its speed, 160 N at 7e-5 m/s) are
+    spread over all bodies.
+    """
+    omega = 2.0 * np.pi * RELAXATION_FREQUENCY
+    damping = []  # per node: the 6 damper coefficients of its coordinates
+    tangents, masses = [], []
+    for vm in model.vehicles:
+        for body in vm.layout.bodies:
+            key = (body.kind, body.index)
+            position, rotation = vm.poses[key]
+            tangents.append(np.asarray(track.frame(vm.s_centre + body.x)[1], float)[:, 0])
+            masses.append(body.data.mass)
+            c = 2.0 * omega * np.concatenate([[body.data.mass] * 3, body.data.inertia])
+            m0 = mbs.AddMarker(MarkerBodyRigid(bodyNumber=model.ground, localHT=exu.HT(
+                rotation=rotation, translation=list(position))))
+            m1 = mbs.AddMarker(MarkerBodyRigid(bodyNumber=vm.bodies[key], localPosition=[0.0, 0.0, 0.0]))
+            mbs.AddObject(ObjectConnectorRigidBodySpringDamper(markerNumbers=[m0, m1], stiffness=np.zeros((6, 6)),
+                                                               damping=np.diag(c)))
+            damping.append((vm.nodes[key], c))
+            node = vm.nodes[key]
+            mbs.SetNodeParameter(node, "initialVelocities", [0.0] * 6)
+    mbs.Assemble()
+    rows = np.concatenate([mbs.GetNodeODE2Index(n) + np.arange(6) for n, _ in damping])
+    coefficients = np.array([c for _, c in damping])  # (bodies, 6)
+    tangents, weights = np.array(tangents), np.array(masses) / np.sum(masses)
+    state = {"rest": False, "calm": 0, "next": 0.1}
+
+    def post_step(mbs_, t):
+        # every 0.1 s: at rest once the damper forces stayed below the tolerance at three checks in a row
+        # (from rest, the first steps are slow too); velocities in node coordinates, as the dampers see them
+        if t < state["next"] - 0.5 * RELAXATION_STEP:
+            return True
+        state["next"] += 0.1
+        v = np.asarray(mbs_.systemData.GetODE2Coordinates_t())[rows].reshape(-1, 6)
+        along = weights @ np.einsum("bi,bi->b", v[:, :3], tangents)  # the whole train's speed along the track
+        v[:, :3] -= along * tangents
+        force = coefficients * np.abs(v)
+        state["calm"] = state["calm"] + 1 if force.max() < RELAXATION_FORCE_TOLERANCE else 0
+        state["rest"] = state["calm"] >= 3
+        return not state["rest"]  # stop once at rest
+
+    mbs.SetPostStepUserFunction(post_step)
+    settings = exu.SimulationSettings()
+    ti = settings.timeIntegration
+    ti.endTime = RELAXATION_TIME
+    ti.numberOfSteps = int(round(RELAXATION_TIME / RELAXATION_STEP))
+    ti.verboseMode = 0
+    ti.generalizedAlpha.spectralRadius = 0.5
+    ti.newton.useModifiedNewton = True
+    ti.newton.relativeTolerance = 1e-6
+    ti.newton.absoluteTolerance = NEWTON_ABSOLUTE_TOLERANCE
+    ti.adaptiveStep = True
+    settings.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    settings.solution.file.write = False
+    solver = exu.MainSolverImplicitSecondOrder()
+    with exudyn_silent():
+        solver.SolveSystem(mbs, settings)
+    if not state["rest"]:
+        raise SimulationError(f"dynamic relaxation of the quasi-static curving equilibrium at {where} did not come "
+                              f"to rest in {RELAXATION_TIME} s (simulation.start_position, speed)")
+
+
+def _settled_coordinates(mbs, model, wheelsets, track):
+    """The settled coordinates of a solved curving model (see :func:`curving_equilibrium`)."""
     out = {}
     for vm in model.vehicles:
         for key, node in vm.nodes.items():
