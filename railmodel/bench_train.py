@@ -13,7 +13,8 @@ the same braking effort:
   no user function, no outputs): the cost of the rest of the model.
 
 ``wall_s`` and ``floor_wall_s`` are the wall times of the time integration
-(``SolveDynamic`` with its user functions and output sampling). One-off
+(Exudyn's generalized-alpha solve with its user functions, for the contact
+run also its output sampling). One-off
 set-up (contact table from the disk cache, numba compilation, model
 assembly) is timed separately as ``setup_s``: a warm-up run of 10 ms
 compiles the kernels first.
@@ -62,12 +63,12 @@ def floor_run(setup, duration, effort_start_time=None):
 
     mbs.SetPostStepUserFunction(post_step)
     wall0 = time.perf_counter()
-    with exudyn_silent():
-        ok = mbs.SolveDynamic(solver_settings(sim.time_step, duration),
-                              solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    try:
+        with exudyn_silent():
+            mbs.SolveDynamic(solver_settings(sim.time_step, duration), solverType=exu.DynamicSolverType.GeneralizedAlpha)
+    except exu.SolverError as err:  # Exudyn 1.13.6 raises on every failure
+        raise RuntimeError(f"the floor run (linear wheel-rail springs) failed: {err}") from None
     wall = time.perf_counter() - wall0
-    if not ok:
-        raise RuntimeError("the floor run (linear wheel-rail springs) failed to converge")
     return wall, state["steps"], int(model.dof), newton_counts(mbs)
 
 

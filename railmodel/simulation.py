@@ -112,12 +112,14 @@ class DerailmentMonitor:
             Wheel index ``2 * wheelset + side`` (side 0 left, 1 right).
         """
         rise = np.asarray(rise, dtype=float)
-        if rise.max() > self.flange_height:  # NaN compares False, as below: no criterion on a lost state
-            w = int(np.argmax(np.where(rise > self.flange_height, rise, -np.inf)))
+        climb = rise > self.flange_height
+        if climb.any():
+            w = int(np.argmax(np.where(climb, rise, -np.inf)))
             return Derailment(t, w, "flange climb", float(rise.flat[w]))
         lateral = np.abs(np.asarray(lateral, dtype=float))
-        if lateral.max() > self.lateral_limit:
-            k = int(np.argmax(lateral))
+        off = lateral > self.lateral_limit
+        if off.any():
+            k = int(np.argmax(np.where(off, lateral, -np.inf)))
             side = 0 if rise[k, 0] >= rise[k, 1] else 1
             return Derailment(t, 2 * k + side, "lateral displacement", float(lateral[k]))
         unloaded = np.asarray(normal_force, dtype=float).ravel() <= 0.0
@@ -343,7 +345,7 @@ class _Recorder:
         self.probe_data = {}  # name -> (dimension, array (n_samples, size))
 
     def add(self, t, patches, kin, effort, mbs):
-        """One sample: ``patches`` and ``kin`` (n_wheelsets, len(KINEMATICS)) arrays of the contact object."""
+        """One sample: the contact object's ``patches`` and its ``kin`` array (n_wheelsets, len(KINEMATICS))."""
         i = self.n
         if i >= len(self.time):
             return
@@ -395,7 +397,8 @@ def run_dynamic(mbs, contact, time_step, duration, output_rate, monitor, wheel_r
     derailment : Derailment or None
     stats : dict
         ``steps``, ``force_calls``, ``jacobian_calls``, ``wall_s``, ``sim_time_s``,
-        Exudyn's ``newton_iterations`` and ``jacobian_updates``, and
+        ``solver_message`` (Exudyn's error message of a failed solve, else
+        empty), Exudyn's ``newton_iterations`` and ``jacobian_updates``, and
         ``structural_jacobian_updates`` (those of the updates that recomputed
         the suspension's part, :class:`ContactNewtonJacobian`; 0 without it).
     """
@@ -453,20 +456,24 @@ def run_dynamic(mbs, contact, time_step, duration, output_rate, monitor, wheel_r
     wall0 = _time.perf_counter()
     ok = True
     newton = None
+    message = ""
     if state["derailment"] is None:
         solver = exu.MainSolverImplicitSecondOrder()
         mbs.sys["dynamicSolver"] = solver  # newton_counts reads it
         if reuse_structural_jacobian and contact.supplies_jacobian:
             newton = ContactNewtonJacobian(mbs, contact)
             newton.install(solver)
-        with exudyn_silent():  # a failure returns ok = False
-            ok = solver.SolveSystem(mbs, settings)
+        try:
+            with exudyn_silent():
+                ok = solver.SolveSystem(mbs, settings)  # False: Newton failed at the smallest step
+        except (exu.InternalError, exu.SolverError) as err:  # e.g. a non-finite iteration matrix
+            ok, message = False, str(err).strip()
     wall = _time.perf_counter() - wall0
     if bar is not None:
         bar.close()
     if not ok and state["derailment"] is None:
         state["derailment"] = Derailment(state["t"], None, "solver failure")
-    stats = {"steps": state["steps"], "force_calls": contact.force_calls - calls0[0],
+    stats = {"steps": state["steps"], "force_calls": contact.force_calls - calls0[0], "solver_message": message,
              "jacobian_calls": contact.jacobian_calls - calls0[1], "wall_s": wall,
              "sim_time_s": round(float(state["t"]), 9), **newton_counts(mbs),
              "structural_jacobian_updates": newton.structural_updates if newton is not None else 0}
@@ -474,7 +481,7 @@ def run_dynamic(mbs, contact, time_step, duration, output_rate, monitor, wheel_r
 
 
 def newton_counts(mbs):
-    """Newton iterations and Jacobian updates of the last ``SolveDynamic`` of ``mbs`` (its stored solver)."""
+    """Newton iterations and Jacobian updates of the last dynamic solve of ``mbs`` (its solver in ``mbs.sys``)."""
     solver = mbs.sys.get("dynamicSolver")
     if solver is None:
         return {"newton_iterations": 0, "jacobian_updates": 0}
@@ -679,7 +686,8 @@ def train_outputs(rec, model, alignment):
     track, m/s) and, with couplers, ``coupler_force`` (N, + tension),
     ``coupler_angle_front``, ``coupler_angle_rear`` (rad), all samples at
     once: the projection starts from the mean track position of each
-    vehicle's wheelsets in the same sample.
+    vehicle's wheelsets in the same sample (as the contact object last
+    projected them).
     """
     from railmodel.model.bodies import poses
     from railmodel.model.couplers import coupler_outputs
@@ -689,11 +697,10 @@ def train_outputs(rec, model, alignment):
     c_t = rec.probe_data.pop("carbody_velocities")[1][:n]
     pos, rot, vel, _ = poses(c, c_t)
     points = pos.reshape(-1, 3)
-    guess = rec.kin["s"][:n].reshape(n, len(model.vehicles), -1).mean(axis=2).ravel()
-    lost = ~np.isfinite(guess)
-    if lost.any():
-        guess[lost] = alignment.nearest_sample(points[lost])
-    proj = alignment.project(points, s_guess=guess)
+    vehicle = np.asarray(model.wheelset_index)[:, 0]  # vehicle of each wheelset
+    count = np.bincount(vehicle, minlength=len(model.vehicles))
+    guess = np.array([np.bincount(vehicle, weights=row, minlength=len(model.vehicles)) for row in rec.kin["s"][:n]])
+    proj = alignment.project(points, s_guess=(guess / count).ravel())
     shape = pos.shape[:2]
     speed = np.einsum("ni,ni->n", proj.rotation[:, :, 0], vel.reshape(-1, 3))
     rec.probe_data.update(vehicle_s=("vehicle", np.asarray(proj.s).reshape(shape)),
@@ -766,6 +773,7 @@ def summarise(ds, setup, derailment, stats, quasi_static, outer_side):
         "derailed": derailment is not None,
         "derailment": None if derailment is None else {
             "time_s": derailment.time, "cause": derailment.cause, "value": _num(derailment.value),
+            "solver_message": stats.get("solver_message", ""),
             "wheel": None if derailment.wheel is None else dict(wheels[derailment.wheel], wheel=derailment.wheel)},
         "sim_time_s": stats["sim_time_s"],
         "wall_s": stats["wall_s"],

@@ -82,8 +82,8 @@ def static_height():
     return R0 - MASS * G / (2 * KZ)
 
 
-def wheelset_system(alignment, s0=20.0, lateral=0.0, yaw=0.0, speed=0.0, spin=True, jacobian=True):
-    """One free wheelset (rotation-vector Lie-group node) with gravity and the contact object."""
+def wheelset_system(alignment, s0=20.0, lateral=0.0, yaw=0.0, speed=0.0, spin=True, jacobian=True, law=spring_law):
+    """One free wheelset (rotation-vector Lie-group node) with gravity and the contact object (``law``)."""
     sc = exu.SystemContainer()
     mbs = sc.AddSystem()
     origin, rot = alignment.frame(s0)
@@ -97,7 +97,7 @@ def wheelset_system(alignment, s0=20.0, lateral=0.0, yaw=0.0, speed=0.0, spin=Tr
     mbs.AddObject(eii.ObjectRigidBody(mass=MASS, inertia=list(INERTIA) + [0, 0, 0], nodeNumber=node))
     marker = mbs.AddMarker(eii.MarkerNodePosition(nodeNumber=node))
     mbs.AddLoad(eii.LoadForceVector(markerNumber=marker, loadVector=[0, 0, -MASS * G]))
-    contact = WheelRailContact(mbs, [node], alignment, spring_law, PARAMS, fields=PATCH_FIELDS, n_patches=2,
+    contact = WheelRailContact(mbs, [node], alignment, law, PARAMS, fields=PATCH_FIELDS, n_patches=2,
                                s_start=[s0], jacobian=jacobian)
     mbs.Assemble()
     return sc, mbs, node, contact

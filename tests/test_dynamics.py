@@ -319,6 +319,13 @@ def test_newton_jacobian_equals_exudyns_in_flange_contact(wagon_setup, contact):
     assert (newton.updates, newton.structural_updates) == (1, 1)
     newton.matrix(solver)
     assert (newton.updates, newton.structural_updates) == (2, 1)  # the second update reuses the structure
+    # a halved step (adaptive stepping): the structural part is recomputed for the new step size
+    solver.it.currentStepSize = 5e-4
+    solver.ComputeNewtonJacobian(mbs, settings)
+    halved = np.array(solver.GetSystemJacobian())
+    assert np.abs(halved - reference).max() > 1e-4 * scale  # K and D scale with h^2, h (M does not): 8e-4
+    assert np.abs(newton.matrix(solver) - halved).max() <= 1e-12 * np.abs(halved).max()
+    assert (newton.updates, newton.structural_updates) == (3, 2)
 
 
 def test_newton_jacobian_reuse_leaves_the_run_unchanged(wagon_setup, contact):

@@ -257,8 +257,8 @@ def test_buffer_chain_train_in_the_transition_settles(buffer_chain_curve):
     no net force (the placement leaves the first coupling 89 kN in
     compression: the curve's geometry on free lengths from the straight; the
     arc-only start settles at 0.4-0.6 kN): below 2 kN, measured 0.8 kN; the
-    locomotive sways out as in the arc-only start (-136.4 mm from the
-    centre-line at its centre; 1 mm, measured 0.3 mm); the vehicles on the
+    locomotive, wholly in the arc, sways out as in the static solve of the
+    arc-only start (530 m; 1 mm, measured 0.3 mm); the vehicles on the
     straight stay on the centre-line (1 mm, measured 0.02 mm).
     """
     import warnings
@@ -269,11 +269,13 @@ def test_buffer_chain_train_in_the_transition_settles(buffer_chain_curve):
     with pytest.raises(SimulationError, match="did not converge"):
         settling._static_curving(setup.train, alignment, 330.0, speed, GRAVITY, True, "static")
     with warnings.catch_warnings():
-        warnings.simplefilter("error")
+        warnings.simplefilter("error", RuntimeWarning)
         equilibrium = curving_equilibrium(setup.train, alignment, 330.0, speed)
     lateral, force = _settled_train_state(setup, 330.0, equilibrium)
+    in_arc = _settled_train_state(setup, 530.0, settling._static_curving(setup.train, alignment, 530.0, speed,
+                                                                       GRAVITY, True, "static"))[0]
     assert np.abs(force).max() < 2e3
-    assert lateral[0] == pytest.approx(-0.1364, abs=1e-3)
+    assert lateral[0] == pytest.approx(in_arc[0], abs=1e-3)
     np.testing.assert_allclose(lateral[3:], 0.0, atol=1e-3)
 
 

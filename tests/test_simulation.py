@@ -27,7 +27,9 @@ from railmodel.simulation import (
     write_results,
 )
 from railmodel.model.braking import effort_ramp
-from test_contact_object import MASS, R0, straight, wheelset_system
+from numba import njit
+
+from test_contact_object import MASS, R0, spring_law, straight, wheelset_system
 
 
 def test_effort_ramp_time_trigger():
@@ -108,6 +110,27 @@ def test_run_stops_at_derailment_as_a_result():
     assert abs(ds["wheelset_lateral"].values[-1, 0]) < 3e-3 * 0.1
 
 
+@njit
+def failing_law(params, k, s, curvature, cant, lateral, vertical, A, v, w, force, moment, patches):
+    """The stand-in springs of test_contact_object, whose vertical force turns NaN beyond s = 21 m."""
+    spring_law(params, k, s, curvature, cant, lateral, vertical, A, v, w, force, moment, patches)
+    if s > 21.0:
+        force[2] = np.nan
+
+
+def test_solver_failure_is_a_result():
+    """A run whose forces turn non-finite (here from 21 m on, 0.1 s into the run at 10 m/s) ends as a
+    result, "solver failure" at that time, with Exudyn's message kept, not as an exception; the samples
+    before it are kept."""
+    sc, mbs, node, contact = wheelset_system(straight(), s0=20.0, speed=10.0, law=failing_law)
+    rec, derail, stats = run_dynamic(mbs, contact, 1e-3, 0.5, 500.0, DerailmentMonitor(4e-3, 0.028, 0.05),
+                                     R0, 0.75)
+    assert derail is not None and derail.cause == "solver failure"
+    assert derail.time == pytest.approx(0.1, abs=0.01)
+    assert "not factorized" in stats["solver_message"]  # Exudyn 1.13.6: the NaN iteration matrix
+    assert rec.n == pytest.approx(0.1 * 500, abs=5) and np.isfinite(rec.kin["lateral"][: rec.n]).all()
+
+
 def test_full_train_one_second(tmp_path):
     """FULL TRAIN, 1 s (issue 4 item 10; about 15 s on the 2-core machine, the first run also
     builds the contact table of the track, about 10 s, cached afterwards).
@@ -132,7 +155,7 @@ def test_full_train_one_second(tmp_path):
     # the Newton matrix reuses the suspension's part: recomputed at the first update, at every 8th and
     # after a step-size change (each halved step of the adaptive stepping adds at most two)
     st = result.stats
-    changes = 2 * (st["steps"] - 1000)
+    changes = 2 * (st["steps"] - round(1.0 / setup.scenario.simulation.time_step))
     assert 1 <= st["structural_jacobian_updates"] <= 1 + st["jacobian_updates"] // 8 + changes
     ds = result.dataset
     assert (ds.sizes["wheel"], ds.sizes["coupler"], ds.sizes["vehicle"]) == (64, 7, 8)

@@ -139,10 +139,10 @@ def coupler_outputs(couplers, forces, positions, rotations):
     rot = rotations[..., pair, :, :]  # (..., m, 2, 3, 3)
     ends = positions[..., pair, :] + np.einsum("...mkij,mkj->...mki", rot, local)
     line = ends[..., 0, :] - ends[..., 1, :]  # forward along each coupler
-    owner = np.array([k for k, c in enumerate(couplers) for _ in c.objects])
+    owner = np.array([k for k, c in enumerate(couplers) for _ in c.objects])  # connectors coupler by coupler
     tension = _tensions(forces, line[..., owner, :])
     out = np.empty(line.shape[:-1] + (3,))
-    out[..., 0] = tension @ (owner[:, None] == np.arange(len(couplers))[None, :])
+    out[..., 0] = np.add.reduceat(tension, np.searchsorted(owner, np.arange(len(couplers))), axis=-1)
     body_heading = np.arctan2(rot[..., 1, 0], rot[..., 0, 0])
     out[..., 1:] = (np.arctan2(line[..., 1], line[..., 0])[..., None] - body_heading + np.pi) % (2 * np.pi) - np.pi
     return out

@@ -19,24 +19,28 @@ every 10-20 steps because the *contact* stiffness changed (tread, flange
 root and flange zones, Hertz and creep nonlinearity); the suspension's has
 hardly changed in that time. :class:`ContactNewtonJacobian` therefore keeps
 the structural part (everything but the contact object, assembled by Exudyn)
-and recomputes it only at every ``refresh_every``-th update or when the step
-size changes; at every update it adds the contact object's blocks at the
-current state (:meth:`railmodel.model.contact_object.WheelRailContact.jacobian_blocks`).
+and recomputes it only at every ``refresh_every``-th update and when the
+step size changes; at every update it adds the contact object's blocks at
+the current state
+(:meth:`railmodel.model.contact_object.WheelRailContact.jacobian_blocks`).
 The Newton iteration still converges to the solver's residual tolerance: the
-Jacobian sets how fast, not where (benchmark case: maximum Y/Q 0.71589
-against 0.71572 with Exudyn's own Jacobian, 545 against 554 updates).
+Jacobian sets how fast, not where (benchmark case, docs/performance.md:
+maximum Y/Q 0.7158 against 0.7157 with Exudyn's own Jacobian).
 
 The formula reproduces Exudyn's ``ComputeNewtonJacobian`` of a system
 without algebraic equations and first-order coordinates (the train has
-neither); ``tests/test_newton_jacobian.py`` checks it against Exudyn's own at
-a state in flange contact, so a change in Exudyn's scaling shows up there.
+neither); tests/test_dynamics.py checks it against Exudyn's own at a state in
+flange contact and after a step-size change, so a change in Exudyn's scaling
+shows up there.
 """
 
 import numpy as np
 
 #: the structural part of the Newton Jacobian is recomputed at every this many updates (and when the
-#: step size changes). Benchmark case (docs/performance.md): never -> 672 updates (the stale
-#: suspension tangent slows convergence), 8 -> 545 updates, Exudyn's full update every time -> 554.
+#: step size changes). Benchmark case (docs/performance.md, table of the refresh rules): only at
+#: step-size changes -> 672 updates (the stale suspension tangent slows convergence), every 16th or
+#: 32nd -> 604-637, every 8th -> 532, Exudyn's full update every time -> 554; every 8th and at a step's
+#: second update -> 602 (the part is then taken at a struggling iterate, mid-impact, and kept).
 STRUCTURAL_REFRESH = 8
 
 
@@ -82,7 +86,7 @@ class ContactNewtonJacobian:
         self._block_rows = np.repeat(idx[:, :, None], 6, axis=2)  # (n, 6, 6): row of each block entry
         self._block_cols = np.repeat(idx[:, None, :], 6, axis=1)
         self._structural = None
-        self._step = None
+        self._step = None  # step size of the last update, s
         self.updates = 0
         self.structural_updates = 0
 
@@ -90,26 +94,31 @@ class ContactNewtonJacobian:
         """Make this the Newton Jacobian of ``solver`` (an ``exudyn.MainSolverImplicitSecondOrder``)."""
         solver.SetUserFunctionComputeNewtonJacobian(self.mbs, self)
 
-    def structural_part(self, solver):
-        """The Newton matrix of everything but the contact object at the current state (dense, nODE2 x nODE2)."""
+    def structural_part(self, solver, loads_jacobian=0):
+        """The Newton matrix of everything but the contact object at the current state (dense, nODE2 x nODE2).
+
+        ``loads_jacobian``: Exudyn's ``timeIntegration.computeLoadsJacobian``
+        of the run (0: loads left out, as by default).
+        """
         mass, stiffness, damping = iteration_matrix_factors(solver)
         self.contact.jacobian_left_out = True
         try:
-            solver.ComputeJacobianODE2RHS(self.mbs, -stiffness, -damping, 1.0, 0)
+            solver.ComputeJacobianODE2RHS(self.mbs, -stiffness, -damping, 1.0, int(loads_jacobian))
         finally:
             self.contact.jacobian_left_out = False
         return np.array(solver.GetSystemJacobian()) + mass * np.asarray(solver.GetSystemMassMatrix())
 
-    def matrix(self, solver):
+    def matrix(self, solver, loads_jacobian=0):
         """The Newton matrix at the current state: structural part (cached) plus fresh contact blocks."""
         h = solver.it.currentStepSize
-        if self._structural is None or h != self._step or self.updates % self.refresh_every == 0:
+        if self._structural is None:
             if solver.GetAEsize() or solver.GetODE1size():
                 raise ValueError("ContactNewtonJacobian handles systems of ODE2 coordinates only "
                                  f"(this one has {solver.GetAEsize()} algebraic, {solver.GetODE1size()} ODE1)")
-            self._structural = self.structural_part(solver)
-            self._step = h
+        if self._structural is None or h != self._step or self.updates % self.refresh_every == 0:
+            self._structural = self.structural_part(solver, loads_jacobian)
             self.structural_updates += 1
+        self._step = h
         _, stiffness, damping = iteration_matrix_factors(solver)
         sd = self.mbs.systemData
         dq, dv = self.contact.jacobian_blocks(np.asarray(sd.GetODE2Coordinates())[self._coordinates],
@@ -120,5 +129,5 @@ class ContactNewtonJacobian:
         return jac
 
     def __call__(self, solver, mbs, settings):
-        solver.SetSystemJacobian(self.matrix(solver))
+        solver.SetSystemJacobian(self.matrix(solver, settings.timeIntegration.computeLoadsJacobian))
         return True

@@ -84,7 +84,7 @@ from scipy.spatial.transform import Rotation
 from railmodel.model import exudyn_silent
 from railmodel.model.bodies import WHEELSET, place_on_track
 from railmodel.model.train import GRAVITY, NEWTON_ABSOLUTE_TOLERANCE, build_train
-from railmodel.simulation import SimulationError
+from railmodel.simulation import SimulationError, solver_settings
 
 #: stiffness of the soft spring along the track tangent that fixes each wheelset's free rolling in the
 #: static solve, N/m (a numerical device: the springs of the vehicles ahead of a coupler load it with
@@ -102,6 +102,10 @@ RELAXATION_TIME = 60.0
 #: the relaxation has ended when every damper force (N) and moment (N m) is below this: against
 #: suspension forces of 1e4-1e5 N, a carbody 0.04 mm from rest on its secondary lateral stiffness
 RELAXATION_FORCE_TOLERANCE = 10.0
+#: ... at this many checks in a row, one every RELAXATION_CHECK_PERIOD s (from rest the first steps
+#: are slow as well)
+RELAXATION_CHECKS = 3
+RELAXATION_CHECK_PERIOD = 0.1
 
 
 def centrifugal_force(mass, speed, curvature, left_normal):
@@ -199,10 +203,7 @@ def _static_curving(train_setup, track, s_front, speed, gravity, rolling, method
             key = (body.kind, body.index)
             s = vm.s_centre + body.x
             if body.kind == WHEELSET:
-                position, rotation = vm.poses[key]
-                m0 = mbs.AddMarker(MarkerBodyRigid(bodyNumber=model.ground, localHT=exu.HT(
-                    rotation=rotation, translation=list(position))))
-                m1 = mbs.AddMarker(MarkerBodyRigid(bodyNumber=vm.bodies[key], localPosition=[0.0, 0.0, 0.0]))
+                m0, m1 = _ground_and_body_markers(mbs, model, vm, key)
                 # rolling: free along the wheelset's x axis (the track tangent at its station)
                 mbs.AddObject(ObjectJointGeneric(markerNumbers=[m0, m1], constrainedAxes=[int(not rolling)] + [1] * 5))
                 if rolling:
@@ -235,6 +236,14 @@ def _static_curving(train_setup, track, s_front, speed, gravity, rolling, method
     else:
         _solve_static(mbs, where)
     return _settled_coordinates(mbs, model, wheelsets, track)
+
+
+def _ground_and_body_markers(mbs, model, vm, key):
+    """Markers on the ground at a body's placement and on the body at its centre of gravity."""
+    position, rotation = vm.poses[key]
+    m0 = mbs.AddMarker(MarkerBodyRigid(bodyNumber=model.ground, localHT=exu.HT(rotation=rotation,
+                                                                               translation=list(position))))
+    return m0, mbs.AddMarker(MarkerBodyRigid(bodyNumber=vm.bodies[key], localPosition=[0.0, 0.0, 0.0]))
 
 
 def _solve_static(mbs, where):
@@ -279,13 +288,10 @@ def _relax(mbs, model, track, where):
     for vm in model.vehicles:
         for body in vm.layout.bodies:
             key = (body.kind, body.index)
-            position, rotation = vm.poses[key]
             tangents.append(np.asarray(track.frame(vm.s_centre + body.x)[1], float)[:, 0])
             masses.append(body.data.mass)
             c = 2.0 * omega * np.concatenate([[body.data.mass] * 3, body.data.inertia])
-            m0 = mbs.AddMarker(MarkerBodyRigid(bodyNumber=model.ground, localHT=exu.HT(
-                rotation=rotation, translation=list(position))))
-            m1 = mbs.AddMarker(MarkerBodyRigid(bodyNumber=vm.bodies[key], localPosition=[0.0, 0.0, 0.0]))
+            m0, m1 = _ground_and_body_markers(mbs, model, vm, key)
             mbs.AddObject(ObjectConnectorRigidBodySpringDamper(markerNumbers=[m0, m1], stiffness=np.zeros((6, 6)),
                                                                damping=np.diag(c)))
             damping.append((vm.nodes[key], c))
@@ -295,38 +301,32 @@ def _relax(mbs, model, track, where):
     rows = np.concatenate([mbs.GetNodeODE2Index(n) + np.arange(6) for n, _ in damping])
     coefficients = np.array([c for _, c in damping])  # (bodies, 6)
     tangents, weights = np.array(tangents), np.array(masses) / np.sum(masses)
-    state = {"rest": False, "calm": 0, "next": 0.1}
+    state = {"rest": False, "calm": 0, "next": RELAXATION_CHECK_PERIOD}
 
     def post_step(mbs_, t):
-        # every 0.1 s: at rest once the damper forces stayed below the tolerance at three checks in a row
-        # (from rest, the first steps are slow too); velocities in node coordinates, as the dampers see them
+        # velocities in node coordinates, as the dampers see them
         if t < state["next"] - 0.5 * RELAXATION_STEP:
             return True
-        state["next"] += 0.1
+        state["next"] += RELAXATION_CHECK_PERIOD
         v = np.asarray(mbs_.systemData.GetODE2Coordinates_t())[rows].reshape(-1, 6)
         along = weights @ np.einsum("bi,bi->b", v[:, :3], tangents)  # the whole train's speed along the track
         v[:, :3] -= along * tangents
         force = coefficients * np.abs(v)
         state["calm"] = state["calm"] + 1 if force.max() < RELAXATION_FORCE_TOLERANCE else 0
-        state["rest"] = state["calm"] >= 3
+        state["rest"] = state["calm"] >= RELAXATION_CHECKS
         return not state["rest"]  # stop once at rest
 
     mbs.SetPostStepUserFunction(post_step)
-    settings = exu.SimulationSettings()
-    ti = settings.timeIntegration
-    ti.endTime = RELAXATION_TIME
-    ti.numberOfSteps = int(round(RELAXATION_TIME / RELAXATION_STEP))
-    ti.verboseMode = 0
-    ti.generalizedAlpha.spectralRadius = 0.5
-    ti.newton.useModifiedNewton = True
-    ti.newton.relativeTolerance = 1e-6
-    ti.newton.absoluteTolerance = NEWTON_ABSOLUTE_TOLERANCE
-    ti.adaptiveStep = True
-    settings.linearSolver.solverType = exu.LinearSolverType.EigenSparse
-    settings.solution.file.write = False
-    solver = exu.MainSolverImplicitSecondOrder()
-    with exudyn_silent():
-        solver.SolveSystem(mbs, settings)
+    settings = solver_settings(RELAXATION_STEP, RELAXATION_TIME, spectral_radius=0.5)
+    settings.timeIntegration.newton.relativeTolerance = 1e-6  # the state at rest is the result: tighter
+    settings.timeIntegration.newton.absoluteTolerance = NEWTON_ABSOLUTE_TOLERANCE
+    try:
+        with exudyn_silent():
+            exu.MainSolverImplicitSecondOrder().SolveSystem(mbs, settings)
+    except (exu.InternalError, exu.SolverError):
+        state["rest"] = False
+    finally:
+        mbs.SetPostStepUserFunction(0)  # Exudyn's static solver (the polish) calls post-step functions too
     if not state["rest"]:
         raise SimulationError(f"dynamic relaxation of the quasi-static curving equilibrium at {where} did not come "
                               f"to rest in {RELAXATION_TIME} s (simulation.start_position, speed)")
