@@ -111,10 +111,9 @@ class ContactNewtonJacobian:
     def matrix(self, solver, loads_jacobian=0):
         """The Newton matrix at the current state: structural part (cached) plus fresh contact blocks."""
         h = solver.it.currentStepSize
-        if self._structural is None:
-            if solver.GetAEsize() or solver.GetODE1size():
-                raise ValueError("ContactNewtonJacobian handles systems of ODE2 coordinates only "
-                                 f"(this one has {solver.GetAEsize()} algebraic, {solver.GetODE1size()} ODE1)")
+        if self._structural is None and (solver.GetAEsize() or solver.GetODE1size()):
+            raise ValueError("ContactNewtonJacobian handles systems of ODE2 coordinates only "
+                             f"(this one has {solver.GetAEsize()} algebraic, {solver.GetODE1size()} ODE1)")
         if self._structural is None or h != self._step or self.updates % self.refresh_every == 0:
             self._structural = self.structural_part(solver, loads_jacobian)
             self.structural_updates += 1

@@ -295,8 +295,7 @@ def _relax(mbs, model, track, where):
             mbs.AddObject(ObjectConnectorRigidBodySpringDamper(markerNumbers=[m0, m1], stiffness=np.zeros((6, 6)),
                                                                damping=np.diag(c)))
             damping.append((vm.nodes[key], c))
-            node = vm.nodes[key]
-            mbs.SetNodeParameter(node, "initialVelocities", [0.0] * 6)
+            mbs.SetNodeParameter(vm.nodes[key], "initialVelocities", [0.0] * 6)
     mbs.Assemble()
     rows = np.concatenate([mbs.GetNodeODE2Index(n) + np.arange(6) for n, _ in damping])
     coefficients = np.array([c for _, c in damping])  # (bodies, 6)
