@@ -100,9 +100,9 @@ def train_benchmark(scenario=DEFAULT_SCENARIO, duration=10.0, progress=False):
 
     t0 = time.perf_counter()
     setup = load_scenario(scenario)
-    simulate(setup, duration=0.01)  # warm-up: contact table from cache, numba compilation
+    simulate(setup, duration=0.01, curving=False)  # warm-up: contact table from cache, numba compilation
     setup_s = time.perf_counter() - t0
-    result = simulate(setup, duration=duration, progress=progress)
+    result = simulate(setup, duration=duration, progress=progress, curving=False)
     st = result.stats
     t_start = result.dataset.attrs.get("effort_start_s", -1.0)
     floor_wall, floor_steps, dof, floor_counts = floor_run(setup, st["sim_time_s"],
@@ -127,4 +127,43 @@ def train_benchmark(scenario=DEFAULT_SCENARIO, duration=10.0, progress=False):
         "floor_jacobian_updates": floor_counts["jacobian_updates"],
         "derailed": result.summary["derailed"],
         "max_Y_Q": result.summary["max_Y_Q"],
+    }
+
+
+#: the default scenario of ``railmodel bench curving`` (shipped): the study's curve
+CURVING_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "curve_braking.yaml"
+
+
+def curving_benchmark(scenario=CURVING_SCENARIO, braking=0.0):
+    """``railmodel bench curving``: the steady-curving solve of the full train against its dynamic run.
+
+    In one process: the first solve (``first_wall_s``: contact table from the
+    cache, numba compilation, what a fresh ``railmodel quasistatic --curving``
+    costs beyond the imports), the same solve again (``wall_s``, split into
+    ``relaxation_wall_s`` and ``solve_wall_s``, and the residual evaluations),
+    and the baseline: the dynamic run of the scenario's duration that the
+    estimate spares (``dynamic_wall_s``, :func:`railmodel.simulation.simulate`
+    without its own curving estimate). ``ratio_vs_dynamic`` = ``wall_s`` /
+    ``dynamic_wall_s``.
+    """
+    from railmodel.config import load_scenario
+    from railmodel.curving import steady_curving
+    from railmodel.simulation import simulate
+
+    setup = load_scenario(scenario, braking_coefficient=braking)
+    t0 = time.perf_counter()
+    steady_curving(setup)
+    first = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    result = steady_curving(setup)
+    wall = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    simulate(setup, curving=False)
+    dynamic = time.perf_counter() - t0
+    return {
+        "scenario": str(scenario), "braking": braking, "vehicles": len(setup.train.vehicles),
+        "first_wall_s": first, "wall_s": wall, "relaxation_wall_s": result.relaxation_wall_s,
+        "solve_wall_s": result.solve_wall_s, "residual_evaluations": result.iterations,
+        "dynamic_wall_s": dynamic, "dynamic_sim_time_s": setup.scenario.simulation.duration,
+        "ratio_vs_dynamic": wall / dynamic,
     }

@@ -94,13 +94,17 @@ def assess_scenario(setup, method="study", s_front=None):
     )
 
 
-def map_scenario(setup, method="study"):
-    """Quasi-static Y/Q map (:func:`railmodel.quasistatic.yq_map`) over the scenario's grid."""
+def map_scenario(setup, method="study", points=None):
+    """Quasi-static Y/Q map (:func:`railmodel.quasistatic.yq_map`) over the scenario's grid.
+
+    ``points``: per axis, default the scenario's ``quasistatic_map.points``.
+    """
     q = quasistatic_inputs(setup)
     grid = setup.scenario.quasistatic_map
+    n = points or grid.points
     alignment = setup.track.alignment
     return yq_map(
         q.vehicles, q.coupler_lengths, q.effort, alignment.curvature, q.s_front,
-        np.linspace(*grid.speeds, grid.points), np.linspace(*grid.braking, grid.points),
+        np.linspace(*grid.speeds, n), np.linspace(*grid.braking, n),
         cant=alignment.cant, method=method,
     )

@@ -210,7 +210,7 @@ class ContactSetup:
     half_distance: float  # half the lateral distance of the taping lines, m
 
 
-def contact_setup(setup, shift_max=0.03):
+def contact_setup(setup, shift_max=0.03, plain_rails=False):
     """Contact table and law parameters for every wheelset of a scenario's train.
 
     One table for the whole train: every vehicle must have the same wheelset
@@ -234,6 +234,9 @@ def contact_setup(setup, shift_max=0.03):
     shift_max : float
         Lateral range of the table, m (flangeway clearance + derailment
         margin must lie inside it).
+    plain_rails : bool
+        The track's rail profile on both sides also for a turnout (the
+        steady curving in its curve, :mod:`railmodel.curving`).
 
     Returns
     -------
@@ -259,7 +262,7 @@ def contact_setup(setup, shift_max=0.03):
                   wheel_radius=ws.nominal_wheel_radius)
     material = ContactMaterial(friction=setup.scenario.wheel_rail_friction,
                                damping=setup.scenario.simulation.contact_damping)
-    if setup.track.turnout is None:
+    if setup.track.turnout is None or plain_rails:
         table = build_contact_table([WheelRailPair(wheel, rail, **common)], [0.0], shift_max=shift_max,
                                     E_star=material.contact_modulus)
     else:
@@ -616,7 +619,7 @@ def _outer_side(alignment):
     return "left" if turn < 0 else "right"
 
 
-def simulate(setup, duration=None, progress=False, jacobian=True):
+def simulate(setup, duration=None, progress=False, jacobian=True, curving=True):
     """Run a scenario: build, integrate, evaluate.
 
     Parameters
@@ -629,6 +632,10 @@ def simulate(setup, duration=None, progress=False, jacobian=True):
         tqdm progress bar.
     jacobian : bool
         Supply the contact object's block Jacobian (default; False for checks).
+    curving : bool
+        Add the steady-curving estimate and its DMC to the summary
+        (:func:`railmodel.curving.curving_estimate`, default); it costs a
+        relaxation run of 2 s and a Newton solve.
 
     Returns
     -------
@@ -721,7 +728,12 @@ def simulate(setup, duration=None, progress=False, jacobian=True):
     stats["solve_wall_s"] = stats["wall_s"]
     stats["wall_s"] = _time.perf_counter() - wall0
     stats["dof"] = int(model.dof)
-    summary = summarise(ds, setup, derailment, stats, qs, _outer_side(alignment))
+    estimate = None
+    if curving:
+        from railmodel.curving import curving_estimate
+
+        estimate = curving_estimate(setup)
+    summary = summarise(ds, setup, derailment, stats, qs, _outer_side(alignment), estimate)
     return RunResult(ds, summary, derailment, stats)
 
 
@@ -760,7 +772,7 @@ def train_outputs(rec, model, alignment):
                               coupler_angle_rear=("coupler", out[..., 2]))
 
 
-def summarise(ds, setup, derailment, stats, quasi_static, outer_side):
+def summarise(ds, setup, derailment, stats, quasi_static, outer_side, curving=None):
     """The JSON summary of a run (see railmodel simulate --help).
 
     Samples before ``simulation.settling_time`` are left out (unless the run
@@ -781,6 +793,10 @@ def summarise(ds, setup, derailment, stats, quasi_static, outer_side):
     the largest ratio; ``bogies``, one entry per bogie (:func:`bogie_entries`).
     ``max_chatter_s`` and ``total_chatter_s`` (and each wheel's ``chatter_s``):
     :func:`railmodel.evaluation.chatter_time`, a diagnostic of the contact model.
+    ``curving`` (:func:`railmodel.curving.curving_estimate`) adds
+    ``curving_Y_Q``, ``curving_wheel``, ``curving_note`` and ``dmc_curving``
+    (``max_Y_Q`` over ``curving_Y_Q``, the per-wheel basis); None when not
+    computed.
     """
     from railmodel.evaluation import (UNLOADING_LIMIT, chatter_time, dynamic_multiplication_coefficient,
                                       evaluate_wheels, nadal_margin)
@@ -836,6 +852,7 @@ def summarise(ds, setup, derailment, stats, quasi_static, outer_side):
         "max_bogie_H_Q": max_bogie_h_q,
         "dmc_H": None if max_h_q is None else _num(dynamic_multiplication_coefficient(max_h_q, qs_yq)),
         "dmc_bogie": None if max_bogie_h_q is None else _num(dynamic_multiplication_coefficient(max_bogie_h_q, qs_yq)),
+        **_curving_keys(curving, max_yq),
         "max_Y_Q_2m": _nanmax(bases["Y_Q"].mean_2m),
         "max_H_N_2m": _nanmax(bases["H_N"].mean_2m),
         "prudhomme_limit_N": None if ws_shift is None else float(bases["prudhomme_limit_N"][ws_shift]),
@@ -861,6 +878,15 @@ def summarise(ds, setup, derailment, stats, quasi_static, outer_side):
         "wheels": wheels,
     }
     return summary
+
+
+def _curving_keys(curving, max_yq):
+    """The summary's steady-curving keys from :func:`railmodel.curving.curving_estimate` (or None)."""
+    from railmodel.evaluation import dynamic_multiplication_coefficient
+
+    curving = curving or {"curving_Y_Q": None, "curving_wheel": None, "curving_note": "not computed"}
+    yq = curving["curving_Y_Q"]
+    return dict(curving, dmc_curving=None if yq is None else _num(dynamic_multiplication_coefficient(max_yq, yq)))
 
 
 def evaluate_bases(ds, dt, window, start, Q0):

@@ -47,15 +47,20 @@ from railmodel.errors import RailmodelError
 #: the coupler names of the command line and their scenario keys
 #: scalar figures of a run summary that go into summary.csv and the cube
 FIGURES = ("max_Y_Q", "max_Y_Q_raw", "quasi_static_Y_Q", "dmc", "max_Y_N", "max_H_N", "max_H_Q", "max_bogie_H_N",
-           "max_bogie_H_Q", "dmc_H", "dmc_bogie", "max_Y_Q_2m", "max_H_N_2m", "prudhomme_limit_N",
+           "max_bogie_H_Q", "dmc_H", "dmc_bogie", "curving_Y_Q", "dmc_curving", "max_Y_Q_2m", "max_H_N_2m", "prudhomme_limit_N",
            "track_shift_ratio", "max_unloading", "max_chatter_s", "total_chatter_s", "margin_to_nadal", "nadal_limit",
            "wall_s", "sim_time_s")
-#: the DMC of each evaluation basis (railmodel.evaluation): per wheel, per wheelset, per bogie
-DMC_BASES = {"wheel": "dmc", "wheelset": "dmc_H", "bogie": "dmc_bogie"}
+#: the DMC of each evaluation basis (railmodel.evaluation): per wheel, per wheelset, per bogie over the
+#: quasi-static Y/Q of eqs. (4)-(5); per wheel over the steady-curving Y/Q (railmodel.curving)
+DMC_BASES = {"wheel": "dmc", "wheelset": "dmc_H", "bogie": "dmc_bogie", "curving": "dmc_curving"}
+#: the quasi-static quotient each basis's DMC multiplies
+DMC_REFERENCE = {"wheel": "quasi_static_Y_Q", "wheelset": "quasi_static_Y_Q", "bogie": "quasi_static_Y_Q",
+                 "curving": "curving_Y_Q"}
 #: the evaluation bases in words, for figures and text output
 BASIS_TITLES = {"wheel": "per wheel: Y/Q (Nadal's basis)",
                 "wheelset": "per wheelset: SigmaY / Q of the flanging wheel",
-                "bogie": "per bogie: mean SigmaY / mean Q (eqs. (4)-(5))"}
+                "bogie": "per bogie: mean SigmaY / mean Q (eqs. (4)-(5))",
+                "curving": "steady curving: per-wheel Y/Q over the steady-curving Y/Q"}
 #: per-patch outputs kept in a sweep's run files (the tread / flange share of the load); the others are
 #: left out to keep a 10 s run near 13 MB (``railmodel simulate --out`` writes everything)
 KEEP_PATCH_OUTPUTS = ("patch_normal_force",)
@@ -296,7 +301,7 @@ def warm_up(specs):
         first.setdefault(s.scenario, s)
     for spec in first.values():
         setup = load_run_scenario(spec.scenario, spec.speed_kmh, spec.braking, spec.coupler)
-        simulate(setup, duration=2 * setup.scenario.simulation.time_step)
+        simulate(setup, duration=2 * setup.scenario.simulation.time_step, curving=False)
 
 
 run_one.warm_up = warm_up
@@ -750,7 +755,7 @@ def load_cube(out_dir):
 SHIPPED_STUDY = Path(__file__).resolve().parents[1] / "docs" / "study"
 
 
-def quick_assessment(setup, sweep_dir=None, case=None):
+def quick_assessment(setup, sweep_dir=None, case=None, curving=False):
     """The quick assessment (docs/method.md section 7) of a loaded scenario, without simulating.
 
     Quasi-static Y/Q of the governing wheel (:func:`railmodel.scenario.assess_scenario`)
@@ -769,6 +774,10 @@ def quick_assessment(setup, sweep_dir=None, case=None):
         A sweep directory (its runs, or only its summary.csv). Default: the
         shipped study, :data:`SHIPPED_STUDY` (docs/study of the repository).
     case : str, optional
+    curving : bool
+        Also solve the scenario's steady curving with the full contact
+        (:func:`railmodel.curving.curving_estimate`, about 15 s) and give the
+        ``curving`` basis: its Y/Q times ``dmc_curving``.
 
     Returns
     -------
@@ -779,7 +788,9 @@ def quick_assessment(setup, sweep_dir=None, case=None):
         ``nadal_limit``, ``margin_to_nadal`` (per-wheel basis), ``bases``:
         per basis ``dmc``, ``dmc_method``, ``dmc_note``, ``dmc_runs`` and
         ``estimated_dynamic_quotient`` (None where the sweep has no DMC of
-        that basis), ``judged_by_nadal``: the basis Nadal's criterion judges.
+        that basis), ``judged_by_nadal``: the basis Nadal's criterion judges;
+        with ``curving``, also ``curving_Y_Q``, ``curving_wheel`` and
+        ``curving_note``.
     """
     from railmodel.scenario import assess_scenario
 
@@ -796,18 +807,31 @@ def quick_assessment(setup, sweep_dir=None, case=None):
     case = case or Path(setup.file).stem
     cube = load_cube(sweep_dir)
     speed_kmh = sc.speed * KMH
+    reference = {"quasi_static_Y_Q": g.Y_Q}
+    estimate = {}
+    if curving:
+        from railmodel.curving import curving_estimate
+
+        estimate = curving_estimate(setup)
+        reference["curving_Y_Q"] = estimate["curving_Y_Q"]
     bases = {}
     for basis, variable in DMC_BASES.items():
+        quotient = reference.get(DMC_REFERENCE[basis])
+        if quotient is None:
+            note = (estimate.get("curving_note") if curving else "not computed (railmodel assess --curving)")
+            bases[basis] = {"dmc": None, "dmc_method": None, "dmc_runs": [], "estimated_dynamic_quotient": None,
+                            "dmc_note": f"no steady-curving estimate: {note}"}
+            continue
         try:
             est = dmc_from_sweep(cube, case, coupler, speed_kmh, coefficient, variable)
         except SweepError:
             if basis == "wheel":
                 raise
             bases[basis] = {"dmc": None, "dmc_method": None, "dmc_runs": [], "estimated_dynamic_quotient": None,
-                            "dmc_note": f"the sweep has no {variable} (made before the net-force bases)"}
+                            "dmc_note": f"the sweep has no {variable} (made before this basis)"}
             continue
         bases[basis] = {"dmc": est.value, "dmc_method": est.method, "dmc_note": est.reason, "dmc_runs": list(est.runs),
-                        "estimated_dynamic_quotient": g.Y_Q * est.value}
+                        "estimated_dynamic_quotient": quotient * est.value}
     wheel = bases["wheel"]
     dynamic = wheel["estimated_dynamic_quotient"]
     return {
@@ -822,5 +846,5 @@ def quick_assessment(setup, sweep_dir=None, case=None):
         "dmc_runs": wheel["dmc_runs"], "estimated_dynamic_Y_Q": dynamic,
         "margin_to_nadal": result.nadal_limit - dynamic,
         "quasi_static_margin_to_nadal": result.nadal_limit - g.Y_Q,
-        "bases": bases, "judged_by_nadal": "wheel",
+        "bases": bases, "judged_by_nadal": "wheel", **estimate,
     }

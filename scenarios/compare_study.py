@@ -13,7 +13,8 @@ the study. A variant changes the model for a sensitivity study:
                                       [--switch worn|new] [--json]
 
 ``--sensitivity`` runs the variants of :data:`SENSITIVITY` and prints
-their table. ``--friction`` sets the wheel-rail friction of every case, ``--primary-x``
+their table; ``--curving`` those of :data:`CURVING_VARIANTS` with their DMCs
+over the steady-curving estimate. ``--friction`` sets the wheel-rail friction of every case, ``--primary-x``
 multiplies the primary suspension's longitudinal stiffness (the wheelsets'
 yaw stiffness) of every vehicle, ``--track`` and ``--contact-damping`` set
 the scenarios' ``simulation.track_model`` and ``contact_damping``, ``--switch new``
@@ -126,7 +127,8 @@ def case_figures(result, setup):
             "bogie": float(np.abs(ds["bogie_H"].values[before][:, k].mean())) if before.any() else None,
         }
     return {"bogies": summary["bogies"], "mean_force_before_braking": means, "derailed": summary["derailed"],
-            "max_Y_Q": summary["max_Y_Q"], "max_H_Q": summary["max_H_Q"], "max_bogie_H_Q": summary["max_bogie_H_Q"]}
+            **{k: summary[k] for k in ("max_Y_Q", "max_H_Q", "max_bogie_H_Q", "quasi_static_Y_Q", "dmc",
+                                       "curving_Y_Q", "dmc_curving")}}
 
 
 def run_case(name, out, friction=None, primary_x=None, track=None, contact_damping=None, switch=None):
@@ -236,6 +238,29 @@ def sensitivity_markdown(variants):
     return "\n".join(lines)
 
 
+#: the steady-curving DMC against the primary suspension (docs/validation.md): (label, variant options)
+CURVING_VARIANTS = (
+    ("as shipped", {}),
+    ("primary longitudinal stiffness x 0.25", {"primary_x": 0.25}),
+    ("primary longitudinal stiffness x 0.1", {"primary_x": 0.1}),
+)
+
+
+def curving_markdown(variants):
+    """Per variant and case: the dynamic max Y/Q over the train, its DMC over eqs. (4)-(5) and over the
+    steady-curving estimate (railmodel.curving)."""
+    lines = ["| variant | case | max Y/Q | eqs. (4)-(5) Y/Q | DMC | steady-curving Y/Q | dmc_curving |",
+             "|---|---|---|---|---|---|---|"]
+    for label, runs in variants:
+        for name, r in runs.items():
+            if r is None or r.get("curving_Y_Q") is None:
+                lines.append(f"| {label} | {name} | n/a | | | | |")
+                continue
+            lines.append(f"| {label} | {name} | {r['max_Y_Q']:.3f} | {r['quasi_static_Y_Q']:.3f} | {r['dmc']:.2f} | "
+                         f"{r['curving_Y_Q']:.3f} | {r['dmc_curving']:.2f} |")
+    return "\n".join(lines)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--out", type=Path, default=Path("out/compare"), help="run store (default out/compare)")
@@ -249,9 +274,17 @@ def main(argv=None):
                         help="switch profiles of the turnout cases: the shipped worn ones, or new (wear at zero)")
     parser.add_argument("--sensitivity", action="store_true",
                         help="run every variant of the sensitivity study (SENSITIVITY) and print its table")
+    parser.add_argument("--curving", action="store_true",
+                        help="run the primary-suspension variants of CURVING_VARIANTS and print their DMCs over the "
+                             "steady-curving estimate")
     parser.add_argument("--json", action="store_true", help="print the rows as JSON instead of Markdown")
     args = parser.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
+    if args.curving:
+        variants = [(label, {name: run_case(name, args.out, **options) for name in CASES})
+                    for label, options in CURVING_VARIANTS]
+        print(json.dumps(variants, indent=1) if args.json else curving_markdown(variants))
+        return 0
     if args.sensitivity:
         variants = [(label, table({name: run_case(name, args.out, **options) for name in CASES}))
                     for label, options in SENSITIVITY]

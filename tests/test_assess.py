@@ -37,6 +37,11 @@ def dmc_h_field(speed_kmh, braking):
     return 0.9 + 0.004 * speed_kmh + 0.5 * braking
 
 
+def dmc_curving_field(speed_kmh, braking):
+    """The stand-in's DMC over the steady-curving estimate: a third bilinear field."""
+    return 1.0 + 0.002 * speed_kmh + 0.3 * braking
+
+
 def standin(scenario_path, speed_kmh, braking, coupler, duration, out_dir):
     if (speed_kmh, braking) == FAILED:
         raise RuntimeError("diverged on purpose")
@@ -44,6 +49,7 @@ def standin(scenario_path, speed_kmh, braking, coupler, duration, out_dir):
     derailed = (speed_kmh, braking) == DERAILED
     return {"quasi_static_Y_Q": qs, "dmc": dmc_field(speed_kmh, braking), "max_Y_Q": qs * dmc_field(speed_kmh, braking),
             "dmc_H": dmc_h_field(speed_kmh, braking), "dmc_bogie": 0.8 * dmc_h_field(speed_kmh, braking),
+            "curving_Y_Q": 0.3 + 0.1 * braking, "dmc_curving": dmc_curving_field(speed_kmh, braking),
             "derailed": derailed, "derailment": {"cause": "flange climb", "time_s": 1.0} if derailed else None}
 
 
@@ -132,12 +138,31 @@ def test_assess_on_each_basis(stored_sweep, capsys):
     assert "per wheelset" in text and f"DMC {dmc_h_field(40.0, 0.4):.3f}" in text
 
 
+def test_assess_on_the_curving_basis(stored_sweep, monkeypatch):
+    """With ``curving``, the steady-curving estimate times the sweep's dmc_curving (the solve replaced by a
+    stand-in here: tests/test_curving.py checks it); without, that basis says how to get it."""
+    import railmodel.curving
+
+    setup = load_scenario(TURNOUT, braking_coefficient=0.4)
+    out = quick_assessment(setup, stored_sweep)
+    assert out["bases"]["curving"]["dmc"] is None
+    assert "railmodel assess --curving" in out["bases"]["curving"]["dmc_note"]
+    monkeypatch.setattr(railmodel.curving, "curving_estimate",
+                        lambda setup: {"curving_Y_Q": 0.25, "curving_wheel": None, "curving_note": ""})
+    out = quick_assessment(setup, stored_sweep, curving=True)
+    b = out["bases"]["curving"]
+    dmc = dmc_curving_field(setup.scenario.speed * 3.6, 0.4)
+    assert b["dmc"] == pytest.approx(dmc, abs=1e-6)  # the scenario's 11.1111 m/s inside the cell
+    assert b["estimated_dynamic_quotient"] == pytest.approx(0.25 * b["dmc"], rel=1e-12)
+    assert out["curving_Y_Q"] == 0.25
+
+
 def test_summary_csv_alone_is_a_sweep(stored_sweep, tmp_path):
     """A directory holding only summary.csv (as the shipped study) gives the same DMCs as the run records."""
     only = tmp_path / "table_only"
     only.mkdir()
     (only / "summary.csv").write_text((stored_sweep / "summary.csv").read_text())
-    for basis in ("dmc", "dmc_H", "dmc_bogie"):
+    for basis in ("dmc", "dmc_H", "dmc_bogie", "dmc_curving"):
         for speed, braking in ((40.0, 0.4), (80.0, 0.2), (60.0, 0.5)):  # inside; outside the grid; by the failed run
             a = dmc_from_sweep(load_cube(stored_sweep), "turnout_braking", "scharfenberg", speed, braking, basis)
             b = dmc_from_sweep(load_cube(only), "turnout_braking", "scharfenberg", speed, braking, basis)

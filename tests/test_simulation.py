@@ -146,7 +146,7 @@ def test_full_train_one_second(tmp_path):
     # start on the tangent, 10 m before the transition curve: the leading wheelset enters it at 0.8 s
     sim = setup.scenario.simulation.model_copy(update={"start_position": 240.0})
     setup = dataclasses.replace(setup, scenario=setup.scenario.model_copy(update={"simulation": sim}))
-    result = simulate(setup, duration=1.0)
+    result = simulate(setup, duration=1.0, curving=False)  # the curving keys: tests/test_curving.py
     s = result.summary
     assert not s["derailed"], s["derailment"]
     assert s["sim_time_s"] == pytest.approx(1.0, abs=1e-6)

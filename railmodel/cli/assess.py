@@ -29,13 +29,16 @@ def register(sub):
                         "DMC from (default: the shipped study, docs/study)")
     p.add_argument("--case", metavar="NAME",
                    help="case of the sweep whose DMC applies (default: the scenario file's stem, e.g. turnout_braking)")
+    p.add_argument("--curving", action="store_true",
+                   help="also solve the steady curving with the full wheel-rail contact (about 15 s) and give the "
+                        "estimate on its basis: its Y/Q times the sweep's dmc_curving")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     p.set_defaults(func=run)
 
 
 def run(args):
     setup = load_scenario(args.scenario, **scenario_overrides(args))
-    out = quick_assessment(setup, args.sweep, args.case)
+    out = quick_assessment(setup, args.sweep, args.case, curving=args.curving)
     if args.json:
         print(json.dumps(out, indent=2))
         return 0

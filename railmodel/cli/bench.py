@@ -66,8 +66,39 @@ def _add_train(sub):
     p.set_defaults(func=_train)
 
 
+def _curving(args):
+    from railmodel.bench_train import CURVING_SCENARIO, curving_benchmark
+
+    res = curving_benchmark(scenario=args.scenario or CURVING_SCENARIO, braking=args.braking)
+    if args.json:
+        print(json.dumps(res, indent=2))
+    else:
+        print(f"{res['vehicles']} vehicles, braking {res['braking']}: steady curving {res['wall_s']:.1f} s wall "
+              f"(relaxation {res['relaxation_wall_s']:.1f} s, solve {res['solve_wall_s']:.1f} s, "
+              f"{res['residual_evaluations']} residual evaluations); first solve with compilation "
+              f"{res['first_wall_s']:.1f} s; the dynamic run of {res['dynamic_sim_time_s']:.0f} s "
+              f"{res['dynamic_wall_s']:.1f} s wall, ratio {res['ratio_vs_dynamic']:.2f}")
+    return 0
+
+
+def _add_curving(sub):
+    p = sub.add_parser(
+        "curving",
+        help="steady-curving solve of the full train against its dynamic run",
+        description=(
+            "Solves the steady curving of the scenario's train (railmodel quasistatic --curving) twice in one "
+            "process (the first with compilation), then runs the scenario's dynamic simulation, and prints "
+            "the walls and their ratio."
+        ),
+    )
+    p.add_argument("--scenario", help="scenario YAML (default: the shipped curve_braking.yaml)")
+    p.add_argument("--braking", type=float, default=0.0, help="braking coefficient (default 0: coasting)")
+    p.add_argument("--json", action="store_true", help="print JSON")
+    p.set_defaults(func=_curving)
+
+
 #: benchmark sub-subcommands: name -> function adding its parser
-BENCHMARKS = {"contact": _add_contact, "train": _add_train}
+BENCHMARKS = {"contact": _add_contact, "train": _add_train, "curving": _add_curving}
 
 
 def register(subparsers):

@@ -8,6 +8,7 @@ import numpy as np
 from railmodel.cli.options import add_scenario_options, scenario_overrides
 from railmodel.config import load_scenario
 from railmodel.config.schema import KMH
+from railmodel.errors import RailmodelError
 from railmodel.plots import plot_yq_map
 
 
@@ -28,9 +29,16 @@ def register(sub):
     p.add_argument("--method", choices=["study", "exact"], default="study",
                    help="coupler-angle gap treatment: 'study' = eq. (12) as published (default), "
                         "'exact' = curvature between the pivots weighted (differs at curvature jumps)")
+    p.add_argument("--curving", action="store_true",
+                   help="steady curving of the whole train with the full wheel-rail contact (contact tables, "
+                        "creep forces, suspension, couplers) in the track's constant-radius arc, instead of "
+                        "eqs. (4)-(5): Y, Q and Y/Q of every wheel (docs/method.md section 10)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     p.add_argument("--map", type=Path, metavar="OUT.png",
                    help="write the Y/Q map over the scenario's speed x braking grid to OUT.png and OUT.csv")
+    p.add_argument("--points", type=int, metavar="N",
+                   help="points per axis of the map (default: the scenario's quasistatic_map.points; with "
+                        "--curving 5, each point a steady-curving solve of about 5 s)")
     p.set_defaults(func=run)
 
 
@@ -58,21 +66,93 @@ def summary_json(setup, result, method):
     }
 
 
-def write_map(setup, path, method):
+def curving_json(setup, result):
+    """The ``--curving`` summary: the top-level keys of :func:`summary_json`, every wheel and wheelset."""
+    from railmodel.quasistatic import nadal_limit
+
+    sc = setup.scenario
+    a = sc.assessment
+    nadal = float(nadal_limit(np.radians(a.flange_angle_deg), a.nadal_friction))
+    sides = ("left", "right")
+    wheels = [{"vehicle": int(v), "bogie": int(b), "axle": int(x), "side": sides[j],
+               "Y_N": float(result.Y[i, j]), "Q_N": float(result.Q[i, j]), "Y_Q": float(result.Y_Q[i, j])}
+              for i, (v, b, x) in enumerate(result.wheelset_index) for j in range(2)]
+    k, side = result.governing()
+    g = wheels[2 * k + side]
+    # the coupler at the governing bogie's end of its vehicle (none at the train's ends)
+    coupler = g["vehicle"] - 1 if g["bogie"] == 0 else g["vehicle"]
+    has = 0 <= coupler < len(result.coupler_forces)
+    angle = result.coupler_angles[coupler, 1 if g["bogie"] == 0 else 0] if has else None
+    return {
+        "scenario": str(setup.file), "speed_kmh": sc.speed * KMH,
+        "braking_coefficient": sc.braking_coefficient, "traction_coefficient": sc.traction_coefficient,
+        "coupler": setup.train.couplers[0].kind if setup.train.couplers else None, "method": "curving",
+        "coupler_force_N": float(result.coupler_forces[coupler]) if has else None,
+        "coupler_angle_deg": float(np.degrees(angle)) if has else None,
+        "Y_N": g["Y_N"], "Q_N": g["Q_N"], "Y_Q": g["Y_Q"], "nadal_limit": nadal, "margin_to_nadal": nadal - g["Y_Q"],
+        "governing_wheel": g,
+        "radius_m": result.radius, "cant_rad": result.cant, "speed_change_m_s2": result.rate,
+        "turnout_entry_position_m": result.entry_position,
+        "wheels": wheels,
+        "wheelsets": [{"vehicle": int(v), "bogie": int(b), "axle": int(x), "H_N": float(result.H[i]),
+                       "lateral_shift_m": float(result.lateral_shift[i]),
+                       "angle_of_attack_rad": float(result.angle_of_attack[i]), "slip": float(result.slip[i])}
+                      for i, (v, b, x) in enumerate(result.wheelset_index)],
+        "coupler_forces_N": [float(f) for f in result.coupler_forces],
+    }
+
+
+def run_curving(setup, args):
+    from railmodel.curving import steady_curving
+
+    result = steady_curving(setup, progress=not args.json)
+    out = curving_json(setup, result)
+    if args.json:
+        print(json.dumps(out, indent=2))
+        return 0
+    g = out["governing_wheel"]
+    print(f"{setup.scenario.name}: steady curving in R = {result.radius:.1f} m at {out['speed_kmh']:.1f} km/h, "
+          f"coefficient {max(out['braking_coefficient'], out['traction_coefficient']):.2f}, {out['coupler']} couplers")
+    print(f"governing wheel: vehicle {g['vehicle']} bogie {g['bogie']} axle {g['axle']} ({g['side']}): "
+          f"Y/Q = {g['Y_Q']:.3f} (Nadal {out['nadal_limit']:.3f}), Y = {g['Y_N'] / 1e3:.1f} kN, "
+          f"Q = {g['Q_N'] / 1e3:.1f} kN")
+    print("wheelsets: vehicle bogie axle   SigmaY(kN)  shift(mm)  attack(mrad)  Y/Q left  Y/Q right")
+    for i, w in enumerate(out["wheelsets"]):
+        print(f"  {w['vehicle']:7d} {w['bogie']:5d} {w['axle']:4d} {w['H_N'] / 1e3:12.1f} "
+              f"{w['lateral_shift_m'] * 1e3:10.2f} {w['angle_of_attack_rad'] * 1e3:13.2f} "
+              f"{out['wheels'][2 * i]['Y_Q']:9.3f} {out['wheels'][2 * i + 1]['Y_Q']:10.3f}")
+    return 0
+
+
+def write_map(setup, path, method, curving=False, points=None):
     from railmodel.quasistatic import nadal_limit
     from railmodel.scenario import map_scenario
 
-    m = map_scenario(setup, method)
+    grid = setup.scenario.quasistatic_map
+    if points is not None and points < 2:
+        raise RailmodelError(f"--points must be at least 2, got {points}")
+    if curving:
+        from railmodel.curving import curving_map
+
+        n = points or 5
+        m, notes = curving_map(setup, np.linspace(*grid.speeds, n), np.linspace(*grid.braking, n), progress=True)
+        for (i, j), note in notes.items():
+            print(f"no steady state at {m.speeds[i] * KMH:.1f} km/h, coefficient {m.braking_coefficients[j]:.3f}: "
+                  f"{note}")
+        label = "steady-curving Y/Q (full contact)"
+    else:
+        m = map_scenario(setup, method, points=points)
+        label = "quasi-static Y/Q"
     a = setup.scenario.assessment
     nadal = float(nadal_limit(np.radians(a.flange_angle_deg), a.nadal_friction))
     path.parent.mkdir(parents=True, exist_ok=True)
-    plot_yq_map(m, nadal, path, title=f"{setup.scenario.name}\nquasi-static Y/Q, {setup.train.name}")
+    plot_yq_map(m, nadal, path, title=f"{setup.scenario.name}\n{label}, {setup.train.name}")
     speed, mu = np.meshgrid(m.speeds * KMH, m.braking_coefficients, indexing="ij")
     wheels = np.array(m.wheels)[m.wheel]
     table = np.column_stack([speed.ravel(), mu.ravel(), m.Y_Q.ravel(), wheels[..., 0].ravel(), wheels[..., 1].ravel()])
     csv = path.with_suffix(".csv")
     np.savetxt(csv, table, delimiter=",", fmt=["%.4f", "%.4f", "%.6f", "%d", "%d"],
-               header=f"quasi-static Y/Q map of {setup.file}; Nadal limit {nadal:.4f}\n"
+               header=f"{label} map of {setup.file}; Nadal limit {nadal:.4f}\n"
                       "speed_kmh,braking_coefficient,Y_Q,governing_vehicle,governing_bogie")
     return csv
 
@@ -82,9 +162,11 @@ def run(args):
 
     setup = load_scenario(args.scenario, **scenario_overrides(args))
     if args.map is not None:
-        csv = write_map(setup, args.map, args.method)
+        csv = write_map(setup, args.map, args.method, args.curving, args.points)
         print(f"wrote {args.map} and {csv}")
         return 0
+    if args.curving:
+        return run_curving(setup, args)
     result = assess_scenario(setup, args.method)
     out = summary_json(setup, result, args.method)
     if args.json:

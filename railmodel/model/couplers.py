@@ -205,6 +205,26 @@ def _spring(mbs, name, front, local0, rear, local1, law, length=None):
     return int(obj), uf
 
 
+def coupler_line(coupler, front, rear):
+    """Ends of a coupler's line in carbody axes: the pivots (Scharfenberg) or headstock centres (buffers and chain).
+
+    Parameters
+    ----------
+    coupler : schema.ScharfenbergCoupler or schema.BufferChainCoupler
+    front, rear : railmodel.model.bodies.VehicleLayout
+        The vehicle ahead of the coupler and the one behind it.
+
+    Returns
+    -------
+    tuple of numpy.ndarray (3,)
+        The end on the front carbody and the end on the rear one, m.
+    """
+    gf, gr = front.vehicle.geometry, rear.vehicle.geometry
+    xf = -(gf.bogie_pivot_half_distance + gf.coupler_attachment(coupler.kind, "rear"))
+    xr = gr.bogie_pivot_half_distance + gr.coupler_attachment(coupler.kind, "front")
+    return np.array([xf, 0.0, coupler.height - front.carbody.z]), np.array([xr, 0.0, coupler.height - rear.carbody.z])
+
+
 def add_coupler(mbs, coupler, index, front, rear):
     """Add the coupler between two vehicles.
 
@@ -222,13 +242,9 @@ def add_coupler(mbs, coupler, index, front, rear):
     CouplerModel
     """
     ops = force_laws.symbolic_ops()
-    gf, gr = front.layout.vehicle.geometry, rear.layout.vehicle.geometry
-    zf = coupler.height - front.layout.carbody.z
-    zr = coupler.height - rear.layout.carbody.z
     name = f"coupler {index}-{index + 1}"
-    xf = -(gf.bogie_pivot_half_distance + gf.coupler_attachment(coupler.kind, "rear"))
-    xr = gr.bogie_pivot_half_distance + gr.coupler_attachment(coupler.kind, "front")
-    line = (np.array([xf, 0.0, zf]), np.array([xr, 0.0, zr]))  # the pivots / headstock centres
+    line = coupler_line(coupler, front.layout, rear.layout)
+    (xf, _, zf), (xr, _, zr) = line
     if coupler.kind == "scharfenberg":
         curve = coupler.force_displacement
 

@@ -302,7 +302,7 @@ def _add_effort_loads(mbs, vehicle_model):
 
 
 def build_train(mbs, train_setup, track, s_front, speed, wheel_rail="springs", gravity=GRAVITY,
-                wheel_rail_springs=None):
+                wheel_rail_springs=None, couplers=True):
     """Build a train into an Exudyn system.
 
     Parameters
@@ -325,6 +325,9 @@ def build_train(mbs, train_setup, track, s_front, speed, wheel_rail="springs", g
         m/s^2.
     wheel_rail_springs : dict, optional
         Overrides of :data:`WHEEL_RAIL_SPRINGS`.
+    couplers : bool
+        Add the couplers (default); False leaves the vehicles uncoupled, for a
+        caller that applies the coupler forces itself (placement unchanged).
 
     Returns
     -------
@@ -339,7 +342,8 @@ def build_train(mbs, train_setup, track, s_front, speed, wheel_rail="springs", g
         _add_vehicle(mbs, i, v, e, s, track, speed, gravity)
         for i, (v, e, s) in enumerate(zip(train_setup.vehicles, train_setup.efforts, centres))
     ]
-    couplers = [add_coupler(mbs, c, i, vehicles[i], vehicles[i + 1]) for i, c in enumerate(train_setup.couplers)]
+    couplers = [add_coupler(mbs, c, i, vehicles[i], vehicles[i + 1])
+                for i, c in enumerate(train_setup.couplers)] if couplers else []
     wheel_rail_connectors, brake_loads, anchors = [], [], []
     for vm in vehicles:
         if wheel_rail == "springs":

@@ -1,0 +1,681 @@
+"""Steady curving of the whole train with the full wheel-rail contact (quasi-static curving).
+
+The train runs at speed ``V`` along a curve of constant radius ``R`` and cant,
+with a constant braking or traction effort. :func:`steady_curving` finds the
+state in which every body is at rest in a frame that turns with the train
+about the curve centre, the quasi-static curving equilibrium that SIMPACK's
+and GENSYS's quasi-static analyses compute. It solves the dynamic model
+itself: the same Exudyn system as :func:`railmodel.simulation.simulate`
+(bodies, suspension with its nonlinear laws, couplers, brake torques and the
+wheel-rail contact object with its contact tables, normal contact and FASTSIM
+creep forces), with the velocities and accelerations of the steady motion in
+place of the integrator's.
+
+The steady motion (docs/method.md section 10)
+    Every body turns about the vertical axis through the curve centre ``c`` at
+    ``Omega = V k`` (``k`` the signed curvature, ``V`` the speed on the track
+    centre-line), and the train's speed changes at the rate ``a`` (m/s^2,
+    negative when braking). A point at ``p`` then has the velocity
+    ``Omega e_z x (p - c)`` and the acceleration
+    ``(a k) e_z x (p - c) - Omega^2 (p - c)_h``; a body's angular velocity is
+    ``Omega e_z``, plus, for a wheelset, its spin ``omega`` about its axle,
+    which changes at ``a / r0``. The equilibrium is the root of the residual
+
+    .. math:: \\mathbf r(\\mathbf x) = \\mathbf f(\\mathbf q, \\dot{\\mathbf q}) - \\mathbf M \\ddot{\\mathbf q},
+
+    ``f`` Exudyn's ODE2 right-hand side (every force but inertia, with its
+    gyroscopic terms), ``M`` the mass matrix, ``q``, ``q_dot`` and ``q_ddot``
+    the coordinates, velocities and accelerations of the steady motion at the
+    state ``x``.
+
+Unknowns (``x``)
+    Per carbody and bogie frame: its displacement from the placement
+    (:func:`railmodel.model.bodies.place_on_track`) in the placement's axes and
+    a small rotation vector in body axes (6). Per wheelset: its displacement
+    (3), roll and yaw relative to the track (``Rx(roll) Rz(yaw)``, the contact
+    law's convention), and its spin relative to ``V / r0`` (its spin angle does
+    not enter any force: wheels and axle-box suspension are axisymmetric).
+    The whole train's position along the curve is no unknown (every state
+    turned about ``c`` is the same state): the first carbody's displacement
+    along the track is fixed and the rate ``a`` takes its place. So a
+    coasting train finds its curving resistance, and a braking one the
+    deceleration its brakes give, as in the dynamic run.
+
+The couplers carry what the steady motion makes them carry: the forces of
+eqs. (1)-(2) of docs/method.md section 4 under braking (every vehicle
+decelerates alike), at the coupler angles of the bodies' equilibrium
+positions. Dampers carry no force (no body moves relative to another).
+
+Solution
+    Newton's method from the train placed on the track does not converge:
+    every wheelset starts radial and centred, its creep forces saturated by
+    the longitudinal creepage ``b / R``, and the linearised step overshoots
+    the flange (measured on the 8-vehicle train in R = 260 m: MINPACK's
+    hybrid method stalls at a residual of 1.8e5 N, a Newton iteration with
+    steps limited to 2 mm at 1.1e5 N). So the dynamic model first *relaxes*
+    into the curve: :data:`RELAXATION_TIME` of the run that ``railmodel
+    simulate`` would make on a track of that one arc, from the placement with
+    the suspension's curving deflection (:mod:`railmodel.model.settling`),
+    the effort ramped in from the start with the brake laws of the dynamic
+    run. Its final state, turned back about the curve centre, starts Newton's
+    method on the residual above (:func:`_newton`: backtracking line search,
+    a forward-difference Jacobian at every iteration, the columns of bodies
+    without a common neighbour perturbed together), which converges to
+    :data:`RESIDUAL_TOLERANCE`. A braked wheelset that slides at the end of
+    the relaxation (its brake torque above its adhesion: the study's
+    locomotive has no wheel-slide protection) starts locked, the only steady
+    state it has. The result is the root of the steady equations, not a
+    state of the run. A train that derails while relaxing, or a solve that
+    does not converge, is reported (:class:`CurvingError`) with the reason.
+
+Turnout entry (docs/method.md section 10)
+    A turnout has no steady state at its entry. For a turnout track the same
+    solve runs in the turnout curve's radius on plain rails (the track's rail
+    profile, not the switch profiles), with the couplers replaced by their
+    quasi-static forces at the entry: eqs. (1)-(2) for the forces, eqs.
+    (6)-(12) for the coupler angles, both at the train position where the
+    quasi-static Y/Q of eqs. (4)-(5) is largest (:func:`entry_coupler_loads`),
+    applied to the carbodies as loads fixed in their axes. The vehicles are
+    then coupled only through these loads: each has its own rate ``a``.
+
+References
+----------
+Iwnicki (ed.), Handbook of Railway Vehicle Dynamics, 2006, ch. 8 (steady
+curving). Wickens, Fundamentals of Rail Vehicle Dynamics, 2003, ch. 6
+(the rigid bogie in a curve).
+"""
+
+import time
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from railmodel.errors import RailmodelError
+
+#: residual scale: forces (N) and moments (N m) of 1e4 count as 1 in the solve
+RESIDUAL_SCALE = 1.0e4
+#: the solve has converged when every force and moment of the residual is below this, N and N m
+#: (against wheel loads of 5e4-1e5 N: 0.01 %)
+RESIDUAL_TOLERANCE = 5.0
+#: the relaxation run (module docstring), s simulated: the carbodies start in their curving deflection
+#: (railmodel.model.settling), the wheelsets find their positions within about 1.5 s (the shipped scenarios'
+#: settling time)
+RELAXATION_TIME = 2.0
+#: a wheelset whose spin differs from rolling by more than this share slides (reported in the result)
+SLIDING_SLIP = 0.05
+#: the time at which the effort's brake laws are evaluated in the steady state: long after its ramp (s)
+FULL_EFFORT_TIME = 1.0e9
+#: forward-difference step of the Jacobian, in the solve's units (mm, mrad, 1e-3 of rolling spin, m/s^2)
+JACOBIAN_STEP = 1e-6
+#: Newton iterations at most, and the smallest line-search step before the solve gives up
+NEWTON_ITERATIONS = 40
+LINE_SEARCH_MIN = 1e-4
+#: track before and after the train on the generated arc, m
+ARC_MARGIN = 20.0
+
+
+class CurvingError(RailmodelError):
+    """The steady-curving solve has no answer: no constant-radius curve, or no convergence."""
+
+
+@dataclass(frozen=True)
+class CurvingResult:
+    """The steady-curving state of a train (:func:`steady_curving`).
+
+    Arrays run over the wheelsets in train order (vehicle-major, axle 0-3)
+    and, for wheels, over the sides (0 left, 1 right).
+    """
+
+    radius: float  # m
+    cant: float  # rad
+    speed: float  # m/s
+    rate: float  # m/s^2, the train's speed change (negative: decelerating)
+    wheelset_index: np.ndarray  # (n, 3): vehicle, bogie, axle
+    Y: np.ndarray  # (n, 2) N, lateral force of the wheel on the rail, + towards its field side
+    Q: np.ndarray  # (n, 2) N, vertical force of the wheel on the rail, + down
+    lateral_shift: np.ndarray  # (n,) m, wheelset centre from the track centre-line, + left
+    angle_of_attack: np.ndarray  # (n,) rad, wheelset yaw relative to the track, + nose left
+    H: np.ndarray  # (n,) N, net lateral force of the wheelset on the track, track axes, + left
+    coupler_forces: np.ndarray  # (m,) N, + tension
+    coupler_angles: np.ndarray  # (m, 2) rad, at the front and the rear carbody (railmodel.model.couplers)
+    patches: np.ndarray  # (n, 2, slots, fields) the contact law's patch outputs
+    residual: float  # N, largest force or moment left in the residual
+    iterations: int  # residual evaluations of the solve
+    entry_position: Optional[float] = None  # m, turnout entry: the train position whose coupler loads were applied
+    slip: Optional[np.ndarray] = None  # (n,) spin relative to rolling, - (about -1 for a locked wheelset)
+    relaxation_wall_s: float = 0.0  # s, wall time of the relaxation run
+    solve_wall_s: float = 0.0  # s, wall time of the solve
+
+    @property
+    def Y_Q(self):
+        """Derailment quotient of every wheel, (n, 2)."""
+        return self.Y / self.Q
+
+    def governing(self):
+        """``(wheelset, side)`` of the largest Y/Q (first one on ties)."""
+        i = int(np.argmax(self.Y_Q))
+        return i // 2, i % 2
+
+
+def curving_estimate(setup):
+    """The steady-curving estimate of a scenario for its summary: the largest Y/Q and its wheel.
+
+    Returns
+    -------
+    dict
+        ``curving_Y_Q`` (None where there is no estimate), ``curving_wheel``
+        (``vehicle``, ``bogie``, ``axle``, ``side``) and ``curving_note``
+        (empty, or why there is no estimate: the :class:`CurvingError`'s
+        message).
+    """
+    try:
+        result = steady_curving(setup)
+    except CurvingError as err:
+        return {"curving_Y_Q": None, "curving_wheel": None, "curving_note": str(err)}
+    k, side = result.governing()
+    v, b, a = (int(x) for x in result.wheelset_index[k])
+    return {"curving_Y_Q": float(result.Y_Q[k, side]),
+            "curving_wheel": {"vehicle": v, "bogie": b, "axle": a, "side": ("left", "right")[side]},
+            "curving_note": ""}
+
+
+def _colour_classes(adjacent):
+    """Greedy colouring of the bodies: no two bodies of a class have a common neighbour (nor are neighbours).
+
+    Parameters
+    ----------
+    adjacent : numpy.ndarray (n, n) of bool
+        ``adjacent[i, j]``: body i's forces depend on body j's state (symmetric, diagonal True).
+
+    Returns
+    -------
+    list of numpy.ndarray
+        Body indices of each class.
+    """
+    conflict = (adjacent.astype(int) @ adjacent.astype(int)) > 0
+    colour = np.full(len(adjacent), -1)
+    for j in range(len(adjacent)):
+        used = set(colour[conflict[j] & (colour >= 0)])
+        colour[j] = next(c for c in range(len(adjacent)) if c not in used)
+    return [np.flatnonzero(colour == c) for c in range(colour.max() + 1)]
+
+
+def _newton(fun, jacobian, y0, tolerance, max_iterations):
+    """Newton's method with a backtracking line search on ``|fun|`` and a fresh Jacobian at every iteration.
+
+    Returns ``(y, largest residual, iterations, message)``; the message is
+    empty when ``max |fun(y)| < tolerance``.
+    """
+    y, f = y0.copy(), fun(y0)
+    for it in range(max_iterations):
+        worst = float(np.abs(f).max())
+        if worst < tolerance:
+            return y, worst, it, ""
+        dy = np.linalg.solve(jacobian(y, f), -f)
+        norm, lam = np.linalg.norm(f), 1.0
+        while True:
+            trial = y + lam * dy
+            ft = fun(trial)
+            if np.linalg.norm(ft) < (1.0 - 1e-4 * lam) * norm:
+                break
+            lam *= 0.5
+            if lam < LINE_SEARCH_MIN:
+                return y, worst, it, f"the line search found no descent (step {lam:.1e} of Newton's)"
+        y, f = trial, ft
+    worst = float(np.abs(f).max())
+    if worst < tolerance:
+        return y, worst, max_iterations, ""
+    return y, worst, max_iterations, f"{max_iterations} Newton iterations"
+
+
+def _nearest_rotvec(rotvec, reference):
+    """The rotation vector equivalent to ``rotvec`` (angle + 2 pi n about its axis) nearest ``reference``."""
+    angle = np.linalg.norm(rotvec)
+    if angle == 0.0:
+        return rotvec
+    return min((rotvec * (1.0 + 2.0 * np.pi * n / angle) for n in (-1, 0, 1)),
+               key=lambda r: np.linalg.norm(r - reference))
+
+
+def _rx_rz(roll, yaw):
+    """``Rx(roll) Rz(yaw)`` for arrays of angles, (n, 3, 3)."""
+    cy, sy, cr, sr = np.cos(yaw), np.sin(yaw), np.cos(roll), np.sin(roll)
+    zero, one = np.zeros_like(roll), np.ones_like(roll)
+    Rz = np.stack([cy, -sy, zero, sy, cy, zero, zero, zero, one], axis=-1).reshape(-1, 3, 3)
+    Rx = np.stack([one, zero, zero, zero, cr, -sr, zero, sr, cr], axis=-1).reshape(-1, 3, 3)
+    return Rx @ Rz
+
+
+class _SteadyMotion:
+    """The Exudyn train model and the map from the unknowns ``x`` to its steady motion (module docstring)."""
+
+    def __init__(self, mbs, model, contact, solver, n, arc, speed, wheel_radius, effort=None):
+        self.mbs, self.model, self.contact, self.solver, self.n = mbs, model, contact, solver, n
+        self.effort = effort  # EffortController: its brake laws set the torques from each state's spin
+        self.speed = speed
+        s0 = 0.5 * arc.length
+        origin, rot = arc.frame(s0)
+        self.curvature = float(arc.curvature(s0))
+        left = np.cross([0.0, 0.0, 1.0], np.asarray(rot, float)[:, 0])
+        self.centre = np.asarray(origin, float) + left / np.linalg.norm(left) / self.curvature
+        self.centre[2] = 0.0
+        self.omega = speed * self.curvature
+        nodes = [node for _, _, _, node in model.body_nodes()]
+        kinds = [kind for _, kind, _, _ in model.body_nodes()]
+        self.rows = np.array([mbs.GetNodeODE2Index(nd) for nd in nodes])
+        ref = np.array([mbs.GetNodeParameter(nd, "referenceCoordinates") for nd in nodes], float)
+        init = np.array([mbs.GetNodeParameter(nd, "initialCoordinates") for nd in nodes], float)
+        self.p_ref, self.rv_ref = ref[:, :3], ref[:, 3:]
+        self.R_ref = Rotation.from_rotvec(self.rv_ref).as_matrix()
+        self.wheelset = np.array([k == "wheelset" for k in kinds])
+        self.r0 = wheel_radius
+        # one rate per longitudinal group (the coupled train, or each vehicle of an uncoupled one), in place of
+        # the along-track displacement of the group's first carbody (its "pin")
+        vehicle = np.array([v for v, _, _, _ in model.body_nodes()])
+        coupled = bool(model.couplers)
+        self.group = np.zeros(len(nodes), int) if coupled else vehicle
+        self.pins = np.array([int(np.flatnonzero((self.group == g) & (np.array(kinds) == "carbody"))[0])
+                              for g in range(self.group.max() + 1)])
+        self.fixed_along = np.zeros(len(self.pins))
+        # which bodies' forces depend on which bodies' states: the bodies of one vehicle (its suspension), the
+        # carbodies of coupled neighbours (their coupler); a pin's rate moves the accelerations of its group
+        carbody = np.array(kinds) == "carbody"
+        self.adjacent = vehicle[:, None] == vehicle[None, :]
+        for c in model.couplers:
+            i, j = (int(np.flatnonzero(carbody & (vehicle == v))[0]) for v in c.vehicles)
+            self.adjacent[i, j] = self.adjacent[j, i] = True
+        self.colors = _colour_classes(self.adjacent)
+        solver.ComputeMassMatrix(mbs)
+        self.M = np.array(solver.GetSystemMassMatrix())[:n, :n]
+        self.order = np.concatenate([r + np.arange(6) for r in self.rows])  # residual rows in the order of x
+
+    def jacobian(self, fun, y, f0, step=JACOBIAN_STEP):
+        """Forward-difference Jacobian of ``fun`` (in the unknowns' order) at ``y``, where ``fun(y) = f0``.
+
+        The columns of bodies that share no neighbour are perturbed together
+        (:func:`_colour_classes`): 9 colours x 6 coordinates and one evaluation
+        per rate for the 8-vehicle train (55 evaluations), instead of one per unknown (336).
+        """
+        n_bodies = len(self.rows)
+        J = np.zeros((f0.size, y.size))
+        rates = 6 * self.pins
+        for bodies in self.colors:
+            for d in range(6):
+                cols = 6 * bodies + d
+                cols = cols[~np.isin(cols, rates)]
+                if cols.size == 0:
+                    continue
+                e = y.copy()
+                e[cols] += step
+                df = ((fun(e) - f0) / step).reshape(n_bodies, 6)
+                for c in cols:
+                    rows = self.adjacent[:, c // 6]
+                    J.reshape(n_bodies, 6, -1)[rows, :, c] = df[rows]
+        for c in rates:
+            e = y.copy()
+            e[c] += step
+            J[:, c] = (fun(e) - f0) / step
+        return J
+
+    def state(self, x):
+        """Coordinates, velocities and accelerations of the steady motion at ``x``, and the poses."""
+        b = x.reshape(-1, 6)
+        rate = b[self.pins, 0][self.group]  # per body
+        d = b[:, :3].copy()
+        d[self.pins, 0] = self.fixed_along
+        p = self.p_ref + np.einsum("bij,bj->bi", self.R_ref, d)
+        small = Rotation.from_rotvec(np.where(self.wheelset[:, None], 0.0, b[:, 3:])).as_matrix()
+        small[self.wheelset] = _rx_rz(b[self.wheelset, 3], b[self.wheelset, 4])
+        A = np.einsum("bij,bjk->bik", self.R_ref, small)
+        rv = Rotation.from_matrix(A).as_rotvec()
+        for i in np.flatnonzero(np.linalg.norm(rv - self.rv_ref, axis=1) > 1.0):
+            rv[i] = _nearest_rotvec(rv[i], self.rv_ref[i])
+        arm = p - self.centre
+        arm[:, 2] = 0.0
+        ez = np.array([0.0, 0.0, 1.0])
+        tangential = np.cross(ez, arm)
+        v = self.omega * tangential
+        acc = (rate * self.curvature)[:, None] * tangential - self.omega ** 2 * arm
+        w_track = self.omega * A[:, 2, :]  # A^T (Omega e_z), body axes
+        dw = (rate * self.curvature)[:, None] * A[:, 2, :]
+        spin = np.where(self.wheelset, np.linalg.norm(v, axis=1) / self.r0 * (1.0 + b[:, 5]), 0.0)
+        w = w_track.copy()
+        w[:, 1] += spin
+        dw -= spin[:, None] * np.cross([0.0, 1.0, 0.0], w_track)
+        dw[:, 1] += np.where(self.wheelset, rate / self.r0 * (1.0 + b[:, 5]), 0.0)
+        q, qt, qtt = np.zeros(self.n), np.zeros(self.n), np.zeros(self.n)
+        q[self.order] = np.hstack([p - self.p_ref, rv - self.rv_ref]).ravel()
+        qt[self.order] = np.hstack([v, w]).ravel()
+        qtt[self.order] = np.hstack([acc, dw]).ravel()
+        return q, qt, qtt
+
+    def unknowns(self, q, qt):
+        """The unknowns ``x`` of a state of the model (coordinates ``q``, velocities ``qt``), turned back about the
+        curve centre so that the first carbody is at its placement's station (the state a run has reached)."""
+        nodes = len(self.rows)
+        p = np.array([self.p_ref[i] + q[r:r + 3] for i, r in enumerate(self.rows)])
+        A = Rotation.from_rotvec(np.array([self.rv_ref[i] + q[r + 3:r + 6] for i, r in enumerate(self.rows)]))
+        arm0 = p[0] - self.centre
+        ref0 = self.p_ref[0] - self.centre
+        turn = np.arctan2(ref0[1], ref0[0]) - np.arctan2(arm0[1], arm0[0])
+        back = Rotation.from_rotvec([0.0, 0.0, turn])
+        p = self.centre + back.apply(p - self.centre)
+        A = (back * A).as_matrix()
+        x = np.zeros(6 * nodes)
+        b = x.reshape(-1, 6)
+        b[:, :3] = np.einsum("bji,bj->bi", self.R_ref, p - self.p_ref)
+        rel = np.einsum("bji,bjk->bik", self.R_ref, A)
+        b[~self.wheelset, 3:] = Rotation.from_matrix(rel[~self.wheelset]).as_rotvec()
+        axle = rel[self.wheelset][:, :, 1]  # Rx(roll) Rz(yaw) e_y
+        b[self.wheelset, 3] = np.arctan2(axle[:, 2], axle[:, 1])
+        b[self.wheelset, 4] = np.arctan2(-axle[:, 0], np.hypot(axle[:, 1], axle[:, 2]))
+        # spin relative to rolling at the wheelset's own speed (a run has slowed down by its curving resistance)
+        speed = np.array([np.linalg.norm(qt[r:r + 3]) for r in self.rows])
+        w = np.array([qt[r + 4] for r in self.rows])
+        b[self.wheelset, 5] = (w * self.r0 / speed - 1.0)[self.wheelset]
+        self.fixed_along = b[self.pins, 0].copy()
+        return x
+
+    def residual(self, x):
+        """``f(q, q_dot) - M q_ddot`` at ``x``, N and N m (module docstring)."""
+        q, qt, qtt = self.state(x)
+        sd = self.mbs.systemData
+        sd.SetODE2Coordinates(q.tolist())
+        sd.SetODE2Coordinates_t(qt.tolist())
+        if self.effort is not None:
+            self.effort.prestep(self.mbs, FULL_EFFORT_TIME)
+        self.solver.ComputeODE2RHS(self.mbs)
+        f = np.array(self.solver.GetSystemResidual())[:self.n]
+        return (f - self.M @ qtt)[self.order]
+
+
+def curve_of(alignment, where):
+    """Radius (m), signed curvature (1/m, + left) and cant (rad) of the longest constant-radius arc of a track.
+
+    Raises CurvingError naming ``where`` (the track file) if the track has none.
+    """
+    k0, k1 = alignment.curvature_start, alignment.curvature_end
+    c0, c1 = alignment.cant_start, alignment.cant_end
+    arcs = [i for i in range(len(k0)) if k0[i] != 0.0 and k0[i] == k1[i] and c0[i] == c1[i]]
+    if not arcs:
+        raise CurvingError(f"{where}: the track has no constant-radius arc (segment of type 'arc' with constant "
+                           "cant) for the steady-curving solve")
+    i = max(arcs, key=lambda j: alignment.lengths[j])
+    return 1.0 / abs(k0[i]), float(k0[i]), float(c0[i])
+
+
+def _effort_rate(setup):
+    """Speed change of the train from its braking/traction efforts, eq. (2) summed over the train, m/s^2."""
+    from railmodel.quasistatic import longitudinal_forces
+    from railmodel.scenario import quasistatic_inputs
+
+    q = quasistatic_inputs(setup)
+    masses = [v.mass for v in setup.train.vehicles]
+    return float(longitudinal_forces(masses, q.coefficient, q.effort).sum() / np.sum(masses))
+
+
+def _arc_track(curvature, cant, length, gauge, cant_reference):
+    """A track of one arc, heading 0 at its middle (rotation vectors of the train's bodies stay far from pi)."""
+    from railmodel.track.alignment import Alignment, cant_height
+
+    direction = "left" if curvature > 0 else "right"
+    heading0 = -0.5 * length * curvature
+    segment = {"type": "arc", "length": length, "radius": 1.0 / abs(curvature), "direction": direction}
+    if cant != 0.0:
+        segment["cant"] = float(cant_height(abs(cant), cant_reference))
+    return Alignment.from_segments([segment], heading0=heading0, gauge=gauge, cant_reference=cant_reference)
+
+
+
+
+def entry_coupler_loads(setup):
+    """Coupler forces and angles at a turnout's entry: the quasi-static method at its governing train position.
+
+    Eqs. (1)-(2) give the forces, eqs. (6)-(12) the angles, at the train
+    position where the quasi-static Y/Q (eqs. (4)-(5)) of the scenario is
+    largest (docs/method.md sections 4-5).
+
+    Returns
+    -------
+    forces : numpy.ndarray (m,)
+        N, + tension.
+    angles : numpy.ndarray (m, 2)
+        Coupler angle at the front and at the rear carbody, rad, in the
+        convention of :mod:`railmodel.model.couplers` (+ when the coupler line,
+        pointing forward, points to the left of the carbody axis).
+    position : float
+        The train position, m (front bogie pivot of the first vehicle).
+    """
+    from railmodel.scenario import assess_scenario
+
+    result = assess_scenario(setup)
+    angles = result.angles
+    i = int(np.argmin(np.abs(angles.s_front - result.governing.s_front)))
+    # coupler_angle: phi_ahead = psi_front - psi_coupler, phi_behind = psi_coupler - psi_rear
+    return (np.asarray(result.coupler_forces, float), np.column_stack([-angles.phi_ahead[i], angles.phi_behind[i]]),
+            float(angles.s_front[i]))
+
+
+def _add_coupler_loads(mbs, model, couplers, forces, angles):
+    """The coupler forces as loads on the carbodies at the coupler line's ends, in carbody axes.
+
+    A coupler carrying ``N`` (+ tension) at the angles ``(a_f, a_r)`` pulls the
+    front carbody by ``-N (cos a_f, sin a_f)`` and the rear one by
+    ``N (cos a_r, sin a_r)`` (its line's forward direction in each carbody's axes).
+    """
+    from exudyn.itemInterface import LoadForceVector, MarkerBodyRigid
+
+    from railmodel.model.couplers import coupler_line
+
+    for j, (coupler, N, (a_f, a_r)) in enumerate(zip(couplers, forces, angles)):
+        front, rear = model.vehicles[j], model.vehicles[j + 1]
+        ends = coupler_line(coupler, front.layout, rear.layout)
+        for vm, end, force in ((front, ends[0], -N * np.array([np.cos(a_f), np.sin(a_f), 0.0])),
+                               (rear, ends[1], N * np.array([np.cos(a_r), np.sin(a_r), 0.0]))):
+            marker = mbs.AddMarker(MarkerBodyRigid(bodyNumber=vm.carbody, localPosition=list(end)))
+            mbs.AddLoad(LoadForceVector(markerNumber=marker, loadVector=list(force), bodyFixed=True))
+
+
+def steady_curving(setup, radius=None, cant=None, progress=False):
+    """Quasi-static curving equilibrium of a scenario's train (module docstring).
+
+    Parameters
+    ----------
+    setup : railmodel.config.ScenarioSetup
+        Train, contact (wheel and rail profiles, friction), speed and
+        braking/traction coefficients (with their overrides applied).
+    radius : float, optional
+        Curve radius, m; default that of the track's longest constant-radius
+        arc, turning the same way.
+    cant : float, optional
+        Cant angle, rad; default that of the same arc.
+    progress : bool
+        Progress bar over the relaxation run.
+
+    Returns
+    -------
+    CurvingResult
+
+    Raises
+    ------
+    CurvingError
+        No constant-radius arc in the track, a derailment or no rest in the
+        relaxation, or no convergence of the solve (with the reason).
+    """
+    import exudyn as exu
+
+    from railmodel.contact.wheelset import PATCH_FIELDS, contact_law
+    from railmodel.config.schema import EffortStart
+    from railmodel.model import exudyn_silent
+    from railmodel.model.bodies import NodeStates
+    from railmodel.model.braking import BRAKE_SLIP_SPEED, EffortController
+    from railmodel.model.contact_object import WheelRailContact, wheel_sums
+    from railmodel.model.couplers import read_couplers
+    from railmodel.model.settling import apply_equilibrium, curving_equilibrium
+    from railmodel.model.train import GRAVITY, build_train, vehicle_centres
+    from railmodel.simulation import (DerailmentMonitor, contact_setup, flange_height, flangeway_clearance,
+                                      run_dynamic, seat_on_rails)
+
+    sc = setup.scenario
+    sim = sc.simulation
+    alignment = setup.track.alignment
+    entry = setup.track.turnout is not None
+    r_track, k_track, cant_track = curve_of(alignment, setup.track.file)
+    if radius is not None and not radius > 0:
+        raise CurvingError(f"curve radius must be positive (m), got {radius}")
+    curvature = k_track if radius is None else float(np.copysign(1.0 / radius, k_track))
+    cant = cant_track if cant is None else float(cant)
+    if not sc.speed > 0:
+        raise CurvingError(f"{setup.file}: speed must be positive for the steady-curving solve, got {sc.speed} m/s")
+    cs = contact_setup(setup, shift_max=round(sim.derailment.lateral_margin + 0.015, 4), plain_rails=True)
+    centres = vehicle_centres(setup.train, 0.0)
+    front = setup.train.vehicles[0].geometry.bogie_pivot_half_distance
+    train_length = front - centres[-1] + setup.train.vehicles[-1].geometry.bogie_pivot_half_distance
+    travel = sc.speed * RELAXATION_TIME
+    length = train_length + travel + 2 * ARC_MARGIN
+    arc = _arc_track(curvature, cant, length, setup.track.config.gauge, alignment.cant_reference)
+    s_front = ARC_MARGIN + train_length  # the relaxation run ends with the train's middle near the arc's middle
+    mbs = exu.SystemContainer().AddSystem()
+    model = build_train(mbs, setup.train, arc, s_front=s_front, speed=sc.speed, wheel_rail="external",
+                        couplers=not entry)
+    if entry:
+        forces, angles, position = entry_coupler_loads(setup)
+        _add_coupler_loads(mbs, model, setup.train.couplers, forces, angles)
+    apply_equilibrium(mbs, model, curving_equilibrium(setup.train, arc, s_front, sc.speed, GRAVITY))
+    contact = WheelRailContact(mbs, model.wheelset_nodes, arc, contact_law, cs.params, fields=PATCH_FIELDS,
+                               n_patches=cs.table.zones.shape[3])
+    seat_on_rails(mbs, model, contact, setup.train, GRAVITY)
+    mbs.Assemble()
+    # the effort builds up over the scenario's ramp from the start of the relaxation, with the friction brake's
+    # and the wheel-slide protection's laws of the dynamic run
+    start = EffortStart(trigger="time", time=0.0, ramp_time=sim.effort_start.ramp_time)
+    effort = EffortController(model, arc, sc.braking_coefficient, sc.traction_coefficient, start,
+                              sc.wheel_rail_friction, GRAVITY)
+
+    # relaxation: the dynamic model run into its steady curving from the placement
+    where = f"{setup.file}: steady curving at R = {1 / abs(curvature):.1f} m, {sc.speed * 3.6:.1f} km/h"
+    lateral_limit = flangeway_clearance(cs.table) + sim.derailment.lateral_margin
+    monitor = DerailmentMonitor(lateral_limit, flange_height(cs.wheel_profile), sim.derailment.lift_off_time)
+    wall0 = time.perf_counter()
+    _, derailment, stats = run_dynamic(mbs, contact, sim.time_step, RELAXATION_TIME, 10.0, monitor, cs.wheel_radius,
+                                       cs.half_distance, effort=effort if effort.loads else None, progress=progress,
+                                       description="steady curving")
+    if derailment is not None:
+        raise CurvingError(f"{where}: the train derails running into the curve ({derailment.cause} at "
+                           f"{derailment.time:.2f} s of the relaxation): no steady state")
+    if stats["solver_message"]:
+        raise CurvingError(f"{where}: the relaxation run failed: {stats['solver_message']}")
+
+    relaxation_wall = time.perf_counter() - wall0
+    sd = mbs.systemData
+    q_end, qt_end = np.array(sd.GetODE2Coordinates()), np.array(sd.GetODE2Coordinates_t())
+    solver = exu.MainSolverStatic()  # its residual evaluation; initialising it resets the state to the initial one
+    settings = exu.SimulationSettings()
+    settings.solution.file.write = False
+    with exudyn_silent():
+        solver.InitializeSolver(mbs, settings)
+    motion = _SteadyMotion(mbs, model, contact, solver, len(q_end), arc, sc.speed, cs.wheel_radius,
+                           effort if effort.loads else None)
+    x0 = motion.unknowns(q_end, qt_end)
+    x0[6 * motion.pins] = _effort_rate(setup)  # eq. (1) decelerates every vehicle alike
+    # a wheelset that slides at the end of the relaxation (its brake torque above the adhesion) is on its way to
+    # locking: started locked, where the regularised friction brake (BRAKE_SLIP_SPEED) holds it against its
+    # sliding creep forces; between the two there is no steady state (the saturated creep force cannot
+    # balance the full brake torque)
+    spin = x0.reshape(-1, 6)[:, 5]
+    slip0 = spin[motion.wheelset].copy()
+    sliding = motion.wheelset & (spin < -SLIDING_SLIP)
+    spin[sliding] = 0.5 * BRAKE_SLIP_SPEED / sc.speed - 1.0
+    scale = np.full(x0.size, 1e-3)  # x in mm, mrad and 1e-3 of the rolling spin
+    scale[6 * motion.pins] = 1.0  # the rates, m/s^2
+    calls = [0]
+
+    def fun(y):
+        calls[0] += 1
+        return motion.residual(y * scale) / RESIDUAL_SCALE
+
+    wall0 = time.perf_counter()
+    y, worst, iterations, message = _newton(fun, lambda y, f: motion.jacobian(fun, y, f), x0 / scale,
+                                            RESIDUAL_TOLERANCE / RESIDUAL_SCALE, NEWTON_ITERATIONS)
+    solve_wall = time.perf_counter() - wall0
+    x = y * scale
+    worst *= RESIDUAL_SCALE
+    if message:
+        slid = ""
+        if sliding.any():
+            wheelsets = ", ".join(f"vehicle {v} axle {a} ({s:.0%})" for (v, _, a), s in
+                                  zip(model.wheelset_index[sliding[motion.wheelset]], slip0[sliding[motion.wheelset]]))
+            slid = (f"; the braked wheels slide (their brake torque above their adhesion beside the curving creep "
+                    f"forces: {wheelsets} slip at the end of the relaxation), so the train has no steady state "
+                    f"with them rolling")
+        raise CurvingError(f"{where} did not converge: {message} (largest residual {worst:.3g} N after "
+                           f"{iterations} iterations, {calls[0]} evaluations){slid}")
+    slip = x.reshape(-1, 6)[motion.wheelset, 5]
+    q, qt, _ = motion.state(x)
+    motion.residual(x)  # the system at the solution, for the outputs
+    indices = contact.coordinate_indices(mbs)
+    contact.evaluate(q[indices], qt[indices])
+    patches = contact.patches.copy()
+    kin = contact.kinematics()
+    Y, Q, _ = wheel_sums(patches)
+    H = Y[:, 0] - Y[:, 1]
+    if entry:
+        couplers = np.column_stack([forces, angles])
+    else:
+        couplers = np.zeros((len(model.couplers), 3))
+        position = None
+    if model.couplers:
+        poses = NodeStates(mbs, [v.carbody_node for v in model.vehicles]).read()[:2]
+        couplers = read_couplers(mbs, model.couplers, *poses)
+    return CurvingResult(1.0 / abs(curvature), cant, sc.speed, float(x[0]), model.wheelset_index.copy(), Y, Q,
+                         kin["lateral"], kin["yaw"], H, couplers[:, 0], couplers[:, 1:], patches, worst, calls[0],
+                         position, slip, relaxation_wall, solve_wall)
+
+
+def curving_map(setup, speeds, coefficients, progress=False):
+    """The steady-curving Y/Q over speed x effort coefficient (the quasi-static map with the full contact).
+
+    Parameters
+    ----------
+    setup : railmodel.config.ScenarioSetup
+    speeds : array_like
+        m/s.
+    coefficients : array_like
+        Braking coefficients (traction for a train whose only effort is traction).
+    progress : bool
+        tqdm progress bar over the points.
+
+    Returns
+    -------
+    railmodel.quasistatic.YQMap
+        ``wheels`` are ``(vehicle, bogie)`` of every wheelset; a point without
+        a steady state (derailment, no convergence) is NaN, and its reason is
+        in ``notes``.
+    notes : dict
+        ``(i_speed, i_coefficient) -> str``.
+    """
+    import dataclasses
+
+    from tqdm import tqdm
+
+    from railmodel.quasistatic import YQMap
+
+    speeds, coefficients = np.asarray(speeds, float), np.asarray(coefficients, float)
+    key = "traction_coefficient" if set(setup.train.efforts) - {"none"} == {"traction"} else "braking_coefficient"
+    Y_Q = np.full((speeds.size, coefficients.size), np.nan)
+    wheel = np.zeros(Y_Q.shape, int)
+    wheels, notes = (), {}
+    points = [(i, j) for i in range(speeds.size) for j in range(coefficients.size)]
+    for i, j in tqdm(points, desc="steady-curving map", unit="point", disable=not progress):
+        scenario = setup.scenario.model_copy(update={"speed": float(speeds[i]), key: float(coefficients[j])})
+        try:
+            result = steady_curving(dataclasses.replace(setup, scenario=scenario))
+        except CurvingError as err:
+            notes[(i, j)] = str(err)
+            continue
+        k, side = result.governing()
+        Y_Q[i, j], wheel[i, j] = result.Y_Q[k, side], k
+        wheels = tuple((int(v), int(b)) for v, b, _ in result.wheelset_index)
+    return YQMap(speeds, coefficients, Y_Q, wheel, wheels), notes

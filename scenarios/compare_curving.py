@@ -1,0 +1,60 @@
+"""The steady-curving solve against the dynamic run of the full train (docs/validation.md, issue 11's check).
+
+Coasting at the scenario's speed in the 260 m curve: ``railmodel simulate``'s
+run (10 s) averaged over t = 4-10 s, against ``railmodel quasistatic
+--curving``. Prints a markdown table of the locomotive's and the first
+wagon's wheelsets and the largest deviations over the whole train.
+
+    python scenarios/compare_curving.py [--scenario scenarios/curve_braking.yaml] [--braking 0]
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+
+
+def main(argv=None):
+    from railmodel.config import load_scenario
+    from railmodel.curving import steady_curving
+    from railmodel.simulation import simulate
+
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--scenario", type=Path, default=HERE / "curve_braking.yaml")
+    parser.add_argument("--braking", type=float, default=0.0)
+    parser.add_argument("--window", type=float, default=4.0, help="start of the averaging window, s (default 4)")
+    args = parser.parse_args(argv)
+    setup = load_scenario(args.scenario, braking_coefficient=args.braking)
+    qs = steady_curving(setup)
+    ds = simulate(setup, progress=True, curving=False).dataset
+    w = ds["time"].values >= args.window - 1e-9
+    Y = ds["Y"].values[w].mean(axis=0).reshape(-1, 2)
+    Q = ds["Q"].values[w].mean(axis=0).reshape(-1, 2)
+    shift = ds["wheelset_lateral"].values[w].mean(axis=0)
+    aoa = ds["wheelset_yaw"].values[w].mean(axis=0)
+    print(f"| wheelset (vehicle, bogie, axle) | Y left, kN (dynamic / steady) | Y right | Q left | Q right "
+          f"| Y/Q left | shift, mm | angle of attack, mrad |")
+    print("|---|---|---|---|---|---|---|---|")
+    for k in range(8):
+        v, b, a = qs.wheelset_index[k]
+        print(f"| {v}, {b}, {a} | {Y[k, 0] / 1e3:.2f} / {qs.Y[k, 0] / 1e3:.2f} | {Y[k, 1] / 1e3:.2f} / "
+              f"{qs.Y[k, 1] / 1e3:.2f} | {Q[k, 0] / 1e3:.1f} / {qs.Q[k, 0] / 1e3:.1f} | {Q[k, 1] / 1e3:.1f} / "
+              f"{qs.Q[k, 1] / 1e3:.1f} | {Y[k, 0] / Q[k, 0]:.3f} / {qs.Y_Q[k, 0]:.3f} | {shift[k] * 1e3:.2f} / "
+              f"{qs.lateral_shift[k] * 1e3:.2f} | {aoa[k] * 1e3:.2f} / {qs.angle_of_attack[k] * 1e3:.2f} |")
+
+    def worst(a, b):
+        return float(np.max(np.abs(b - a) / np.abs(a)))
+
+    print(f"\nwhole train ({len(qs.Y)} wheelsets), largest deviation of the steady state from the dynamic mean: "
+          f"Y {worst(Y, qs.Y):.1%}, Q {worst(Q, qs.Q):.1%}, shift {worst(shift, qs.lateral_shift):.1%}, "
+          f"angle of attack {worst(aoa, qs.angle_of_attack):.1%}")
+    print(f"steady solve: {qs.relaxation_wall_s:.1f} s relaxation + {qs.solve_wall_s:.1f} s solve, "
+          f"{qs.iterations} residual evaluations, residual {qs.residual:.2g} N, speed change {qs.rate:.4f} m/s^2")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
