@@ -199,9 +199,8 @@ def test_tracks_without_a_steady_curve_are_refused(wagon_setup, tmp_path):
         steady_curving(wagon_setup, radius=-5.0)
 
 
-def test_cli_curving_json(tmp_path, capsys):
-    """``railmodel quasistatic --curving --json`` on a one-wagon copy of the curve scenario: the
-    keys of the issue, and the numbers of the solve itself."""
+def _one_wagon_scenario(tmp_path):
+    """A copy of the curve scenario whose train is one VIRM-like wagon (files in ``tmp_path``)."""
     train = tmp_path / "wagon.yaml"
     train.write_text(f"name: one wagon\nvehicles:\n  - vehicle: {SCENARIOS / 'vehicles' / 'virm_wagon.yaml'}\n"
                      f"    effort: none\ncouplers: scharfenberg\ncoupler_files:\n"
@@ -211,6 +210,13 @@ def test_cli_curving_json(tmp_path, capsys):
     scenario.write_text((SCENARIOS / "curve_braking.yaml").read_text()
                         .replace("trains/virm_loc_7_wagons.yaml", str(train))
                         .replace("tracks/curve_r260.yaml", str(SCENARIOS / "tracks" / "curve_r260.yaml")))
+    return scenario
+
+
+def test_cli_curving_json(tmp_path, capsys):
+    """``railmodel quasistatic --curving --json`` on a one-wagon copy of the curve scenario: the
+    keys of the issue, and the numbers of the solve itself."""
+    scenario = _one_wagon_scenario(tmp_path)
     assert main(["quasistatic", str(scenario), "--curving", "--braking", "0", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)
     for key in ("scenario", "speed_kmh", "braking_coefficient", "coupler", "Y_N", "Q_N", "Y_Q", "nadal_limit",
@@ -224,6 +230,33 @@ def test_cli_curving_json(tmp_path, capsys):
     w = out["wheels"][0]
     assert w["Y_Q"] == pytest.approx(w["Y_N"] / w["Q_N"])
     assert out["coupler_force_N"] is None  # a lone vehicle has no coupler
+
+
+def test_cli_curving_map(tmp_path, capsys, wagon_curving):
+    """``--curving --map`` solves each point of the grid (2 x 2 here): the CSV holds the steady-curving Y/Q,
+    the point at the scenario's own speed and coasting equal to the solve of the fixture (to the CSV's 6
+    decimals; the grid's upper speed set to the scenario's 11.1111 m/s here)."""
+    scenario = _one_wagon_scenario(tmp_path)
+    text = scenario.read_text().replace("speeds: [5.5556, 22.2222]", "speeds: [5.5556, 11.1111]")
+    scenario.write_text(text)
+    out = tmp_path / "map.png"
+    assert main(["quasistatic", str(scenario), "--braking", "0", "--curving", "--map", str(out), "--points", "2"]) == 0
+    assert out.is_file()
+    table = np.loadtxt(out.with_suffix(".csv"), delimiter=",")
+    assert table.shape == (4, 5)
+    speed, mu, yq = table[2, 0], table[2, 1], table[2, 2]  # 40 km/h, coasting
+    assert (speed, mu) == (pytest.approx(40.0, abs=1e-3), 0.0)
+    k, side = wagon_curving.governing()
+    assert yq == pytest.approx(wagon_curving.Y_Q[k, side], abs=1e-6)  # the CSV's 6 decimals
+    assert np.isfinite(table[:, 2]).all()
+    # the wagon has no brakes: the map's braking axis leaves it unchanged (same solve, 1e-9)
+    np.testing.assert_allclose(table[[1, 3], 2], table[[0, 2], 2], rtol=1e-9)
+
+
+def test_speed_must_be_positive(wagon_setup):
+    still = dataclasses.replace(wagon_setup, scenario=wagon_setup.scenario.model_copy(update={"speed": 0.0}))
+    with pytest.raises(CurvingError, match="speed must be positive"):
+        steady_curving(still)
 
 
 def test_grouped_jacobian_equals_the_column_by_column_one():
