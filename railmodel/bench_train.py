@@ -163,7 +163,7 @@ def curving_benchmark(scenario=CURVING_SCENARIO, braking=0.0):
     return {
         "scenario": str(scenario), "braking": braking, "vehicles": len(setup.train.vehicles),
         "first_wall_s": first, "wall_s": wall, "relaxation_wall_s": result.relaxation_wall_s,
-        "solve_wall_s": result.solve_wall_s, "residual_evaluations": result.iterations,
+        "solve_wall_s": result.solve_wall_s, "residual_evaluations": result.evaluations, "newton_iterations": result.newton_iterations,
         "dynamic_wall_s": dynamic, "dynamic_sim_time_s": setup.scenario.simulation.duration,
         "ratio_vs_dynamic": wall / dynamic,
     }

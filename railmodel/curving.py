@@ -33,8 +33,9 @@ Unknowns (``x``)
     (:func:`railmodel.model.bodies.place_on_track`) in the placement's axes and
     a small rotation vector in body axes (6). Per wheelset: its displacement
     (3), roll and yaw relative to the track (``Rx(roll) Rz(yaw)``, the contact
-    law's convention), and its spin relative to ``V / r0`` (its spin angle does
-    not enter any force: wheels and axle-box suspension are axisymmetric).
+    law's convention), and its spin relative to rolling at its own speed
+    (its spin angle does not enter any force: wheels, axle-box suspension and
+    inertia are axisymmetric, the last checked).
     The whole train's position along the curve is no unknown (every state
     turned about ``c`` is the same state): the first carbody's displacement
     along the track is fixed and the rate ``a`` takes its place. So a
@@ -44,7 +45,10 @@ Unknowns (``x``)
 The couplers carry what the steady motion makes them carry: the forces of
 eqs. (1)-(2) of docs/method.md section 4 under braking (every vehicle
 decelerates alike), at the coupler angles of the bodies' equilibrium
-positions. Dampers carry no force (no body moves relative to another).
+positions. No body moves relative to another, but the dampers and friction
+dampers see the relative velocity Exudyn's connector takes,
+``A0^T (v1 - v0) = A0^T Omega e_z x (p1 - p0)`` for a deflected element (a
+few hundred N in a yaw damper), as in the dynamic run.
 
 Solution
     Newton's method from the train placed on the track does not converge:
@@ -131,7 +135,7 @@ class CurvingResult:
     radius: float  # m
     cant: float  # rad
     speed: float  # m/s
-    rate: float  # m/s^2, the train's speed change (negative: decelerating)
+    rate: float  # m/s^2, the train's speed change (negative: decelerating); turnout entry: the first vehicle's
     wheelset_index: np.ndarray  # (n, 3): vehicle, bogie, axle
     Y: np.ndarray  # (n, 2) N, lateral force of the wheel on the rail, + towards its field side
     Q: np.ndarray  # (n, 2) N, vertical force of the wheel on the rail, + down
@@ -142,9 +146,11 @@ class CurvingResult:
     coupler_angles: np.ndarray  # (m, 2) rad, at the front and the rear carbody (railmodel.model.couplers)
     patches: np.ndarray  # (n, 2, slots, fields) the contact law's patch outputs
     residual: float  # N, largest force or moment left in the residual
-    iterations: int  # residual evaluations of the solve
+    evaluations: int  # residual evaluations of the solve
+    newton_iterations: int
     entry_position: Optional[float] = None  # m, turnout entry: the train position whose coupler loads were applied
     slip: Optional[np.ndarray] = None  # (n,) spin relative to rolling, - (about -1 for a locked wheelset)
+    vehicle_rates: Optional[np.ndarray] = None  # m/s^2 per vehicle (turnout entry: each its own; else all ``rate``)
     relaxation_wall_s: float = 0.0  # s, wall time of the relaxation run
     solve_wall_s: float = 0.0  # s, wall time of the solve
 
@@ -160,7 +166,8 @@ class CurvingResult:
 
 
 def curving_estimate(setup):
-    """The steady-curving estimate of a scenario for its summary: the largest Y/Q and its wheel.
+    """The steady-curving estimate of a scenario for its summary: the largest Y/Q and its wheel (about 5 s
+    warm, 20 s with the kernels' compilation).
 
     Returns
     -------
@@ -252,9 +259,8 @@ class _SteadyMotion:
     """The Exudyn train model and the map from the unknowns ``x`` to its steady motion (module docstring)."""
 
     def __init__(self, mbs, model, contact, solver, n, arc, speed, wheel_radius, effort=None):
-        self.mbs, self.model, self.contact, self.solver, self.n = mbs, model, contact, solver, n
+        self.mbs, self.solver, self.n = mbs, solver, n
         self.effort = effort  # EffortController: its brake laws set the torques from each state's spin
-        self.speed = speed
         s0 = 0.5 * arc.length
         origin, rot = arc.frame(s0)
         self.curvature = float(arc.curvature(s0))
@@ -266,7 +272,6 @@ class _SteadyMotion:
         kinds = [kind for _, kind, _, _ in model.body_nodes()]
         self.rows = np.array([mbs.GetNodeODE2Index(nd) for nd in nodes])
         ref = np.array([mbs.GetNodeParameter(nd, "referenceCoordinates") for nd in nodes], float)
-        init = np.array([mbs.GetNodeParameter(nd, "initialCoordinates") for nd in nodes], float)
         self.p_ref, self.rv_ref = ref[:, :3], ref[:, 3:]
         self.R_ref = Rotation.from_rotvec(self.rv_ref).as_matrix()
         self.wheelset = np.array([k == "wheelset" for k in kinds])
@@ -353,7 +358,11 @@ class _SteadyMotion:
 
     def unknowns(self, q, qt):
         """The unknowns ``x`` of a state of the model (coordinates ``q``, velocities ``qt``), turned back about the
-        curve centre so that the first carbody is at its placement's station (the state a run has reached)."""
+        curve centre so that the first carbody is at its placement's station (the state a run has reached).
+
+        The pins' along-track displacements of that state become the fixed ones
+        (:attr:`fixed_along`); their slots of ``x`` hold them too, for the caller
+        to replace by the rates."""
         nodes = len(self.rows)
         p = np.array([self.p_ref[i] + q[r:r + 3] for i, r in enumerate(self.rows)])
         A = Rotation.from_rotvec(np.array([self.rv_ref[i] + q[r + 3:r + 6] for i, r in enumerate(self.rows)]))
@@ -424,10 +433,29 @@ def _arc_track(curvature, cant, length, gauge, cant_reference):
     heading0 = -0.5 * length * curvature
     segment = {"type": "arc", "length": length, "radius": 1.0 / abs(curvature), "direction": direction}
     if cant != 0.0:
-        segment["cant"] = float(cant_height(abs(cant), cant_reference))
+        # the segment's cant raises the outer rail of its direction; the angle is + raising the left rail
+        segment["cant"] = float(cant_height(-np.sign(curvature) * cant, cant_reference))
     return Alignment.from_segments([segment], heading0=heading0, gauge=gauge, cant_reference=cant_reference)
 
 
+class _RampedEffort:
+    """The effort controller of the relaxation, ramping the turnout entry's coupler loads in with the brakes.
+
+    ``loads``: ``(load number, full force vector)``; the controller's ``share`` scales them before each step.
+    """
+
+    def __init__(self, effort, loads):
+        self.effort, self.loads = effort, loads
+
+    @property
+    def share(self):
+        return self.effort.share
+
+    def prestep(self, mbs, t):
+        self.effort.prestep(mbs, t)
+        for load, force in self.loads:
+            mbs.SetLoadParameter(load, "loadVector", list(self.effort.share * force))
+        return True
 
 
 def entry_coupler_loads(setup):
@@ -464,18 +492,22 @@ def _add_coupler_loads(mbs, model, couplers, forces, angles):
     A coupler carrying ``N`` (+ tension) at the angles ``(a_f, a_r)`` pulls the
     front carbody by ``-N (cos a_f, sin a_f)`` and the rear one by
     ``N (cos a_r, sin a_r)`` (its line's forward direction in each carbody's axes).
+    Returns ``(load number, force vector)`` of each load.
     """
     from exudyn.itemInterface import LoadForceVector, MarkerBodyRigid
 
     from railmodel.model.couplers import coupler_line
 
+    loads = []
     for j, (coupler, N, (a_f, a_r)) in enumerate(zip(couplers, forces, angles)):
         front, rear = model.vehicles[j], model.vehicles[j + 1]
         ends = coupler_line(coupler, front.layout, rear.layout)
         for vm, end, force in ((front, ends[0], -N * np.array([np.cos(a_f), np.sin(a_f), 0.0])),
                                (rear, ends[1], N * np.array([np.cos(a_r), np.sin(a_r), 0.0]))):
             marker = mbs.AddMarker(MarkerBodyRigid(bodyNumber=vm.carbody, localPosition=list(end)))
-            mbs.AddLoad(LoadForceVector(markerNumber=marker, loadVector=list(force), bodyFixed=True))
+            loads.append((int(mbs.AddLoad(LoadForceVector(markerNumber=marker, loadVector=list(force),
+                                                          bodyFixed=True))), force))
+    return loads
 
 
 def steady_curving(setup, radius=None, cant=None, progress=False):
@@ -515,20 +547,25 @@ def steady_curving(setup, radius=None, cant=None, progress=False):
     from railmodel.model.couplers import read_couplers
     from railmodel.model.settling import apply_equilibrium, curving_equilibrium
     from railmodel.model.train import GRAVITY, build_train, vehicle_centres
-    from railmodel.simulation import (DerailmentMonitor, contact_setup, flange_height, flangeway_clearance,
-                                      run_dynamic, seat_on_rails)
+    from railmodel.simulation import (DerailmentMonitor, SimulationError, contact_setup, flange_height,
+                                      flangeway_clearance, run_dynamic, seat_on_rails)
 
     sc = setup.scenario
     sim = sc.simulation
     alignment = setup.track.alignment
     entry = setup.track.turnout is not None
-    r_track, k_track, cant_track = curve_of(alignment, setup.track.file)
+    _, k_track, cant_track = curve_of(alignment, setup.track.file)
     if radius is not None and not radius > 0:
         raise CurvingError(f"curve radius must be positive (m), got {radius}")
     curvature = k_track if radius is None else float(np.copysign(1.0 / radius, k_track))
     cant = cant_track if cant is None else float(cant)
     if not sc.speed > 0:
         raise CurvingError(f"{setup.file}: speed must be positive for the steady-curving solve, got {sc.speed} m/s")
+    for vehicle in setup.train.vehicles:
+        roll, _, yaw = vehicle.wheelset.inertia
+        if abs(roll - yaw) > 1e-9 * roll:  # the solve leaves out the spin angle: the wheelset must be axisymmetric
+            raise CurvingError(f"{setup.train.file}: vehicle {vehicle.name!r}: wheelset inertia about x ({roll}) and "
+                               f"z ({yaw}) differ: the steady-curving solve takes an axisymmetric wheelset")
     cs = contact_setup(setup, shift_max=round(sim.derailment.lateral_margin + 0.015, 4), plain_rails=True)
     centres = vehicle_centres(setup.train, 0.0)
     front = setup.train.vehicles[0].geometry.bogie_pivot_half_distance
@@ -536,14 +573,19 @@ def steady_curving(setup, radius=None, cant=None, progress=False):
     travel = sc.speed * RELAXATION_TIME
     length = train_length + travel + 2 * ARC_MARGIN
     arc = _arc_track(curvature, cant, length, setup.track.config.gauge, alignment.cant_reference)
-    s_front = ARC_MARGIN + train_length  # the relaxation run ends with the train's middle near the arc's middle
+    s_front = ARC_MARGIN + train_length  # the relaxation run ends with the train a margin before the arc's end
     mbs = exu.SystemContainer().AddSystem()
     model = build_train(mbs, setup.train, arc, s_front=s_front, speed=sc.speed, wheel_rail="external",
                         couplers=not entry)
+    coupler_loads, position = [], None
     if entry:
         forces, angles, position = entry_coupler_loads(setup)
-        _add_coupler_loads(mbs, model, setup.train.couplers, forces, angles)
-    apply_equilibrium(mbs, model, curving_equilibrium(setup.train, arc, s_front, sc.speed, GRAVITY))
+        coupler_loads = _add_coupler_loads(mbs, model, setup.train.couplers, forces, angles)
+    try:
+        settled = curving_equilibrium(setup.train, arc, s_front, sc.speed, GRAVITY)
+    except SimulationError as err:
+        raise CurvingError(f"{setup.file}: the start of the steady-curving solve: {err}") from err
+    apply_equilibrium(mbs, model, settled)
     contact = WheelRailContact(mbs, model.wheelset_nodes, arc, contact_law, cs.params, fields=PATCH_FIELDS,
                                n_patches=cs.table.zones.shape[3])
     seat_on_rails(mbs, model, contact, setup.train, GRAVITY)
@@ -559,16 +601,17 @@ def steady_curving(setup, radius=None, cant=None, progress=False):
     lateral_limit = flangeway_clearance(cs.table) + sim.derailment.lateral_margin
     monitor = DerailmentMonitor(lateral_limit, flange_height(cs.wheel_profile), sim.derailment.lift_off_time)
     wall0 = time.perf_counter()
+    ramped = _RampedEffort(effort, coupler_loads) if effort.loads or coupler_loads else None
     _, derailment, stats = run_dynamic(mbs, contact, sim.time_step, RELAXATION_TIME, 10.0, monitor, cs.wheel_radius,
-                                       cs.half_distance, effort=effort if effort.loads else None, progress=progress,
-                                       description="steady curving")
+                                       cs.half_distance, effort=ramped, progress=progress, description="steady curving")
     if derailment is not None:
         raise CurvingError(f"{where}: the train derails running into the curve ({derailment.cause} at "
                            f"{derailment.time:.2f} s of the relaxation): no steady state")
     if stats["solver_message"]:
         raise CurvingError(f"{where}: the relaxation run failed: {stats['solver_message']}")
-
     relaxation_wall = time.perf_counter() - wall0
+    for load, force in coupler_loads:  # the steady state: the full loads
+        mbs.SetLoadParameter(load, "loadVector", list(force))
     sd = mbs.systemData
     q_end, qt_end = np.array(sd.GetODE2Coordinates()), np.array(sd.GetODE2Coordinates_t())
     solver = exu.MainSolverStatic()  # its residual evaluation; initialising it resets the state to the initial one
@@ -597,8 +640,11 @@ def steady_curving(setup, radius=None, cant=None, progress=False):
         return motion.residual(y * scale) / RESIDUAL_SCALE
 
     wall0 = time.perf_counter()
-    y, worst, iterations, message = _newton(fun, lambda y, f: motion.jacobian(fun, y, f), x0 / scale,
-                                            RESIDUAL_TOLERANCE / RESIDUAL_SCALE, NEWTON_ITERATIONS)
+    try:
+        y, worst, iterations, message = _newton(fun, lambda y, f: motion.jacobian(fun, y, f), x0 / scale,
+                                                RESIDUAL_TOLERANCE / RESIDUAL_SCALE, NEWTON_ITERATIONS)
+    except np.linalg.LinAlgError as err:
+        raise CurvingError(f"{where} did not converge: a singular Jacobian ({err})") from err
     solve_wall = time.perf_counter() - wall0
     x = y * scale
     worst *= RESIDUAL_SCALE
@@ -621,17 +667,24 @@ def steady_curving(setup, radius=None, cant=None, progress=False):
     kin = contact.kinematics()
     Y, Q, _ = wheel_sums(patches)
     H = Y[:, 0] - Y[:, 1]
-    if entry:
-        couplers = np.column_stack([forces, angles])
-    else:
-        couplers = np.zeros((len(model.couplers), 3))
-        position = None
+    # a root beyond the run's derailment limits is no steady state the train can run in
+    beyond = np.abs(kin["lateral"]) > lateral_limit
+    if beyond.any() or (Q <= 0.0).any():
+        k = int(np.argmax(beyond)) if beyond.any() else int(np.argmax((Q <= 0.0).any(axis=1)))
+        v, _, a = model.wheelset_index[k]
+        what = (f"shifted by {kin['lateral'][k] * 1e3:.1f} mm, beyond the derailment limit "
+                f"{lateral_limit * 1e3:.1f} mm" if beyond.any() else "with a wheel off its rail")
+        raise CurvingError(f"{where}: the steady state has vehicle {v} axle {a} {what}: no steady state "
+                           "the train can run in")
+    couplers = np.column_stack([forces, angles]) if entry else np.zeros((len(model.couplers), 3))
     if model.couplers:
         poses = NodeStates(mbs, [v.carbody_node for v in model.vehicles]).read()[:2]
         couplers = read_couplers(mbs, model.couplers, *poses)
-    return CurvingResult(1.0 / abs(curvature), cant, sc.speed, float(x[0]), model.wheelset_index.copy(), Y, Q,
+    rates = x[6 * motion.pins]  # per group: the coupled train, or each vehicle
+    vehicle_rates = rates if entry else np.full(len(model.vehicles), rates[0])
+    return CurvingResult(1.0 / abs(curvature), cant, sc.speed, float(rates[0]), model.wheelset_index.copy(), Y, Q,
                          kin["lateral"], kin["yaw"], H, couplers[:, 0], couplers[:, 1:], patches, worst, calls[0],
-                         position, slip, relaxation_wall, solve_wall)
+                         iterations, position, slip, vehicle_rates, relaxation_wall, solve_wall)
 
 
 def curving_map(setup, speeds, coefficients, progress=False):
@@ -665,7 +718,7 @@ def curving_map(setup, speeds, coefficients, progress=False):
     speeds, coefficients = np.asarray(speeds, float), np.asarray(coefficients, float)
     key = "traction_coefficient" if set(setup.train.efforts) - {"none"} == {"traction"} else "braking_coefficient"
     Y_Q = np.full((speeds.size, coefficients.size), np.nan)
-    wheel = np.zeros(Y_Q.shape, int)
+    wheel = np.zeros(Y_Q.shape, int)  # stays 0 at a point without a steady state (its Y/Q NaN)
     wheels, notes = (), {}
     points = [(i, j) for i in range(speeds.size) for j in range(coefficients.size)]
     for i, j in tqdm(points, desc="steady-curving map", unit="point", disable=not progress):

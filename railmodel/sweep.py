@@ -674,7 +674,8 @@ def dmc_from_sweep(cube, case, coupler, speed_kmh, braking, variable="dmc"):
     speed_kmh, braking : float
     variable : str, default ``"dmc"``
         The DMC of one evaluation basis (:data:`DMC_BASES`): ``dmc`` per
-        wheel, ``dmc_H`` per wheelset, ``dmc_bogie`` per bogie.
+        wheel, ``dmc_H`` per wheelset, ``dmc_bogie`` per bogie, ``dmc_curving``
+        per wheel over the steady-curving estimate.
 
     Returns
     -------
@@ -776,7 +777,8 @@ def quick_assessment(setup, sweep_dir=None, case=None, curving=False):
     case : str, optional
     curving : bool
         Also solve the scenario's steady curving with the full contact
-        (:func:`railmodel.curving.curving_estimate`, about 15 s) and give the
+        (:func:`railmodel.curving.curving_estimate`, about 5 s warm, 20 s with the
+        kernels' compilation) and give the
         ``curving`` basis: its Y/Q times ``dmc_curving``.
 
     Returns

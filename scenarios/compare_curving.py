@@ -52,7 +52,7 @@ def main(argv=None):
           f"Y {worst(Y, qs.Y):.1%}, Q {worst(Q, qs.Q):.1%}, shift {worst(shift, qs.lateral_shift):.1%}, "
           f"angle of attack {worst(aoa, qs.angle_of_attack):.1%}")
     print(f"steady solve: {qs.relaxation_wall_s:.1f} s relaxation + {qs.solve_wall_s:.1f} s solve, "
-          f"{qs.iterations} residual evaluations, residual {qs.residual:.2g} N, speed change {qs.rate:.4f} m/s^2")
+          f"{qs.evaluations} residual evaluations ({qs.newton_iterations} Newton iterations), residual {qs.residual:.2g} N, speed change {qs.rate:.4f} m/s^2")
     return 0
 
 

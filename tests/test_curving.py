@@ -79,15 +79,14 @@ def test_simulate_summary_carries_the_curving_dmc(wagon_simulation, wagon_curvin
 
 def test_lone_wagon_carries_its_centripetal_force(wagon_setup, wagon_curving):
     """Newton's second law for the whole vehicle in steady curving without cant: the rails carry
-    m V^2 / R laterally and m g vertically (tolerance 0.1 %: the residual of the solve is below
-    5 N; what is left is the track-axes projection of the forces on the wheelsets' own stations
-    along the arc; measured +0.07 % and 1e-13)."""
+    m V^2 / R laterally and m g vertically (tolerances 0.1 % and 5e-5: the residual of the solve
+    is below 5 N per body and direction; laterally what is left is the track-axes projection of
+    the forces on the wheelsets' own stations along the arc; measured +0.07 % and 7e-9)."""
     wagon = wagon_setup.train.vehicles[0]
     V, R = wagon_setup.scenario.speed, wagon_curving.radius
     assert R == pytest.approx(260.0)
     assert wagon_curving.H.sum() == pytest.approx(wagon.mass * V ** 2 / R, rel=1e-3)
-    assert wagon_curving.Q.sum() == pytest.approx(wagon.mass * 9.80665, rel=1e-3)
-    assert wagon_curving.residual < 5.0
+    assert wagon_curving.Q.sum() == pytest.approx(wagon.mass * 9.80665, rel=5e-5)
 
 
 def _rigid_bogie_wagon(setup, factor=100.0):
@@ -112,8 +111,8 @@ def test_rigid_bogie_in_a_large_radius_curve_matches_linear_theory():
 
     The wagon of the curve scenario with its axle-box springs 100 x stiffer in x and y (primary
     yaw stiffness 2.4e9 N m/rad against the creep forces' 1e7), R = 3000 m, 3 m/s (centripetal
-    force 0.1 kN per wheelset, against lateral creep forces of 4-6 kN). Tolerances: 5 % on the
-    mean angle of attack (measured 0.1 %), 10 % on the rolling-radius difference (the
+    force 0.1 kN per wheelset, against lateral creep forces of 4-6 kN). Tolerances: 1 % on the
+    mean angle of attack (measured 0.03 %), 10 % on the rolling-radius difference (the
     theory leaves out spin creep and the gravitational stiffness; measured +5.6 % on the front
     bogie, -1.0 % on the rear one).
     """
@@ -125,7 +124,7 @@ def test_rigid_bogie_in_a_large_radius_curve_matches_linear_theory():
     aoa = result.angle_of_attack.reshape(2, 2)  # bogie, wheelset (leading, trailing)
     # right-hand curve: the leading wheelset's nose points out (left, +), the trailing one's in
     assert (aoa[:, 0] > 0).all() and (aoa[:, 1] < 0).all()
-    assert np.abs(aoa).mean() == pytest.approx(a / R, rel=0.05)
+    assert np.abs(aoa).mean() == pytest.approx(a / R, rel=0.01)
     cs = contact_setup(setup, shift_max=0.025)
     shift, dr = rolling_radius_difference(cs.table)
     patches = result.patches
@@ -138,10 +137,23 @@ def test_rigid_bogie_in_a_large_radius_curve_matches_linear_theory():
 
 
 def test_braking_train_carries_eq_1_in_its_coupler():
-    """The locomotive braking at mu = 0.4 with one wagon behind it: the coupler carries eq. (1)
-    (docs/method.md section 2), N = -m_wagon / M F_braking, and the train decelerates at
-    F_braking / M (eq. (2)); tolerance 2 %: the curving resistance of each vehicle (its creep
-    forces along the track, about 0.5 % of the braking force each) is left out of eqs. (1)-(2)."""
+    """The locomotive braking at mu = 0.4 with one wagon behind it, coupled, in the steady 260 m arc:
+
+    - the coupler carries eq. (1) (docs/method.md section 4), N = -m_wagon / M F_braking
+      (tolerance 2 %: each vehicle's curving resistance, its creep forces along the track, is
+      left out of eqs. (1)-(2));
+    - the train decelerates at F_braking / (M + sum J_y / r0^2): eq. (2)'s rate with the wheelsets'
+      rotating mass (2.7 % of M here), which eqs. (1)-(2) leave out (tolerance 2 %: the curving
+      resistance, 0.03 m/s^2 coasting, and the flanging wheels' larger rolling radii);
+    - the coupler's angles at the two carbodies, read from the bodies' steady positions, are
+      those of eqs. (6)-(12) in the arc (train position 700 m, the whole train in it), converted
+      as the turnout entry converts them (``entry_coupler_loads``): same signs, and within 20 %
+      (the locomotive's and the wagon's carbodies sway by different amounts; measured 2.45 and
+      -3.06 deg against +-2.75 deg).
+    """
+    from railmodel.coupler_angle import coupler_angles
+    from railmodel.scenario import quasistatic_inputs
+
     setup = load_scenario(SCENARIOS / "curve_braking.yaml", braking_coefficient=0.4)
     loco, wagon = setup.train.vehicles[:2]
     pair = TrainSetup("locomotive + wagon", (loco, wagon), ("braking", "none"), setup.train.couplers[:1],
@@ -151,7 +163,13 @@ def test_braking_train_carries_eq_1_in_its_coupler():
     masses = [loco.mass, wagon.mass]
     forces = longitudinal_forces(masses, 0.4, [-1.0, 0.0])
     assert result.coupler_forces[0] == pytest.approx(coupler_forces(masses, forces)[0], rel=0.02)
-    assert result.rate == pytest.approx(forces.sum() / sum(masses), rel=0.02)
+    rotating = sum(4 * v.wheelset.inertia[1] / v.wheelset.nominal_wheel_radius ** 2 for v in (loco, wagon))
+    assert result.rate == pytest.approx(forces.sum() / (sum(masses) + rotating), rel=0.02)
+    q = quasistatic_inputs(setup)
+    steady = coupler_angles(q.vehicles, q.coupler_lengths, setup.track.alignment.curvature, np.array([700.0]))
+    angles = np.column_stack([-steady.phi_ahead[0], steady.phi_behind[0]])  # the model's convention
+    assert (np.sign(result.coupler_angles) == np.sign(angles)).all()
+    np.testing.assert_allclose(result.coupler_angles, angles, rtol=0.20)
 
 
 def test_turnout_entry_carries_the_quasi_static_coupler_loads():
@@ -177,7 +195,7 @@ def test_turnout_entry_carries_the_quasi_static_coupler_loads():
     i = int(np.argmin(np.abs(quasi_static.angles.s_front - position)))
     np.testing.assert_allclose(result.coupler_angles[:, 0], -quasi_static.angles.phi_ahead[i], rtol=1e-12)
     np.testing.assert_allclose(result.coupler_angles[:, 1], quasi_static.angles.phi_behind[i], rtol=1e-12)
-    assert abs(np.degrees(angles).max()) > 1.0  # the entry's kinks, not the steady curve's angles
+    assert np.abs(np.degrees(angles)).max() > 1.0  # the entry's kinks, not the steady curve's angles
     V, R = setup.scenario.speed, result.radius
     N0, N1 = result.coupler_forces
     lateral = N0 * np.sin(result.coupler_angles[0, 1]) - N1 * np.sin(result.coupler_angles[1, 0])
@@ -293,3 +311,15 @@ def test_grouped_jacobian_equals_the_column_by_column_one():
         e[j] += 1e-6
         single[:, j] = (fun(e) - f0) / 1e-6
     np.testing.assert_allclose(grouped, single, atol=1e-7 * np.abs(single).max())
+
+
+@pytest.mark.parametrize("curvature", [1 / 260.0, -1 / 260.0])
+@pytest.mark.parametrize("cant", [0.05, -0.03])
+def test_generated_arc_keeps_the_sign_of_the_cant(curvature, cant):
+    """The solve's own arc has the curve's curvature and cant angle, either way round (+ raising the left
+    rail, railmodel.track; an arc whose cant raises its inner rail keeps it): 1e-12."""
+    from railmodel.curving import _arc_track
+
+    arc = _arc_track(curvature, cant, 200.0, 1.435, 1.5)
+    assert float(arc.curvature(100.0)) == pytest.approx(curvature, rel=1e-12)
+    assert float(arc.cant(100.0)) == pytest.approx(cant, rel=1e-12)

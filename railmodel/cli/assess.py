@@ -30,7 +30,7 @@ def register(sub):
     p.add_argument("--case", metavar="NAME",
                    help="case of the sweep whose DMC applies (default: the scenario file's stem, e.g. turnout_braking)")
     p.add_argument("--curving", action="store_true",
-                   help="also solve the steady curving with the full wheel-rail contact (about 15 s) and give the "
+                   help="also solve the steady curving with the full wheel-rail contact (about 20 s) and give the "
                         "estimate on its basis: its Y/Q times the sweep's dmc_curving")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     p.set_defaults(func=run)

@@ -79,10 +79,12 @@ def curving_json(setup, result):
               for i, (v, b, x) in enumerate(result.wheelset_index) for j in range(2)]
     k, side = result.governing()
     g = wheels[2 * k + side]
-    # the coupler at the governing bogie's end of its vehicle (none at the train's ends)
+    # the coupler at the governing bogie's end of its vehicle (none at the train's ends), its angle in the
+    # convention of summary_json (railmodel.coupler_angle: phi_behind at a front bogie, phi_ahead at a rear one;
+    # the model's angles are phi_behind and -phi_ahead)
     coupler = g["vehicle"] - 1 if g["bogie"] == 0 else g["vehicle"]
     has = 0 <= coupler < len(result.coupler_forces)
-    angle = result.coupler_angles[coupler, 1 if g["bogie"] == 0 else 0] if has else None
+    angle = (result.coupler_angles[coupler, 1] if g["bogie"] == 0 else -result.coupler_angles[coupler, 0]) if has else None
     return {
         "scenario": str(setup.file), "speed_kmh": sc.speed * KMH,
         "braking_coefficient": sc.braking_coefficient, "traction_coefficient": sc.traction_coefficient,
@@ -139,6 +141,8 @@ def write_map(setup, path, method, curving=False, points=None):
         for (i, j), note in notes.items():
             print(f"no steady state at {m.speeds[i] * KMH:.1f} km/h, coefficient {m.braking_coefficients[j]:.3f}: "
                   f"{note}")
+        if not np.isfinite(m.Y_Q).any():
+            raise RailmodelError(f"{setup.file}: no point of the map has a steady curving state (see above)")
         label = "steady-curving Y/Q (full contact)"
     else:
         m = map_scenario(setup, method, points=points)
@@ -148,7 +152,8 @@ def write_map(setup, path, method, curving=False, points=None):
     path.parent.mkdir(parents=True, exist_ok=True)
     plot_yq_map(m, nadal, path, title=f"{setup.scenario.name}\n{label}, {setup.train.name}")
     speed, mu = np.meshgrid(m.speeds * KMH, m.braking_coefficients, indexing="ij")
-    wheels = np.array(m.wheels)[m.wheel]
+    # a point without a steady state (NaN) names no governing wheel: -1
+    wheels = np.where(np.isfinite(m.Y_Q)[..., None], np.array(m.wheels or [(-1, -1)])[m.wheel], -1)
     table = np.column_stack([speed.ravel(), mu.ravel(), m.Y_Q.ravel(), wheels[..., 0].ravel(), wheels[..., 1].ravel()])
     csv = path.with_suffix(".csv")
     np.savetxt(csv, table, delimiter=",", fmt=["%.4f", "%.4f", "%.6f", "%d", "%d"],
