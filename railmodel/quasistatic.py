@@ -622,7 +622,8 @@ def yq_map(
         Vc = V[:, None]
         # for a fixed speed each candidate and wheel side is a line in mu (Q has no coupler term)
         Y_0 = wheelset_lateral_force(0.0, phi, v.mass, Vc, k, c)
-        Y_slope = wheelset_lateral_force(N_unit[b.coupler], phi, v.mass, Vc, k, c) - Y_0
+        unit_force = N_unit[b.coupler] if b.coupler >= 0 else 0.0  # a lone vehicle has no coupler
+        Y_slope = wheelset_lateral_force(unit_force, phi, v.mass, Vc, k, c) - Y_0
         intercepts, slopes = [], []
         for side in (1.0, -1.0):
             Q = wheel_vertical_load(v.mass, Vc, k, c, v.cg_height, v.contact_distance, side)

@@ -217,6 +217,17 @@ def test_map_equals_pointwise_assessment(curvature, cant):
     assert big.Y_Q.shape == (200, 200) and np.all(np.isfinite(big.Y_Q))
 
 
+def test_map_of_a_lone_vehicle():
+    """A lone vehicle has no coupler: its map is eqs. (4)-(5) with N = 0, the governing Y/Q of
+    :func:`assess_train` at every speed (relative 1e-12), whatever the braking coefficient."""
+    lone = TRAIN[:1]
+    speeds, mus = np.array([20.0, 40.0, 70.0]) / 3.6, np.array([0.0, 0.3, 0.6])
+    m = yq_map(lone, (), [-1.0], turnout, POSITIONS[::5], speeds, mus)
+    for i, V in enumerate(speeds):
+        ref = assess_train(lone, (), [-1.0], turnout, POSITIONS[::5], V, 0.0)
+        np.testing.assert_allclose(m.Y_Q[i], ref.governing.Y_Q, rtol=1e-12)
+
+
 def test_max_of_lines_equals_brute_force():
     """Upper envelope of lines (the map's kernel) equals the brute-force maximum
     over all lines (exact up to rounding, 1e-12), with repeated slopes and

@@ -246,6 +246,8 @@ def test_cli_contact_json(capsys):
 @pytest.mark.parametrize("argv, match", [
     (["--y", "6"], "--y"), (["--load", "-5"], "--load"), (["--gauge", "1435"], "--gauge"),
     (["--rail", "no_such_rail.prr"], "no_such_rail"), (["--wheel", "60E1"], "wheel"),
+    (["--y", "nan"], "--y"), (["--yaw", "nan"], "--yaw"), (["--spin", "inf"], "--spin"),
+    (["--lateral-speed", "nan"], "--lateral-speed"),
 ])
 def test_cli_contact_bad_options(argv, match, capsys):
     with pytest.raises(RailmodelError, match=match):

@@ -72,10 +72,15 @@ def run(args):
     _positive("speed", args.speed)
     _positive("load", args.load)
     _positive("friction", args.friction, 0.0, 2.0)
-    if abs(args.y) > 0.03:
+    # "not <=" also refuses NaN
+    if not abs(args.y) <= 0.03:
         raise RailmodelError(f"--y = {args.y!r} m: expected a lateral shift in metres within +-0.03")
-    if abs(args.yaw) > 0.1:
+    if not abs(args.yaw) <= 0.1:
         raise RailmodelError(f"--yaw = {args.yaw!r} rad: expected a yaw angle in radians within +-0.1")
+    if not math.isfinite(args.lateral_speed):
+        raise RailmodelError(f"--lateral-speed = {args.lateral_speed!r} m/s: expected a finite number")
+    if args.spin is not None and not math.isfinite(args.spin):
+        raise RailmodelError(f"--spin = {args.spin!r} rad/s: expected a finite number")
     pair = WheelRailPair(
         load_profile(args.wheel, kind="wheel"), load_profile(args.rail, kind="rail"),
         inclination=args.inclination, gauge=args.gauge, flange_back=args.flange_back,
