@@ -2,7 +2,7 @@
 
 Both runs integrate the same 8-vehicle, 336-DOF train of a scenario (by
 default the turnout-braking case, docs/method.md section 7) with the same
-generalized-alpha settings (:func:`railmodel.simulation.solver_settings`) and
+generalized-alpha settings (:func:`railmodel.model.runner.solver_settings`) and
 the same braking effort:
 
 - *contact*: :func:`railmodel.simulation.simulate`, all 64 wheels in the one
@@ -34,7 +34,7 @@ DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "turnout_
 def floor_run(setup, duration, effort_start_time=None):
     """Integrate the scenario's train on linear wheel-rail springs; returns ``(wall_s, steps, dof, counts)``.
 
-    ``counts``: :func:`railmodel.simulation.newton_counts` of the run.
+    ``counts``: :func:`railmodel.model.runner.newton_counts` of the run.
 
     ``effort_start_time`` (s): the braking/traction effort of the contact run,
     ramped in over the scenario's ramp time from that instant (None: no
@@ -47,7 +47,7 @@ def floor_run(setup, duration, effort_start_time=None):
     from railmodel.model.braking import EffortController
     from railmodel.model.track_section import add_track_sections
     from railmodel.model.train import GRAVITY, build_train
-    from railmodel.simulation import newton_counts, solver_settings
+    from railmodel.model.runner import newton_counts, solver_settings
 
     sc = setup.scenario
     sim = sc.simulation

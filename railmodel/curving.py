@@ -547,8 +547,9 @@ def steady_curving(setup, radius=None, cant=None, progress=False):
     from railmodel.model.couplers import read_couplers
     from railmodel.model.settling import apply_equilibrium, curving_equilibrium
     from railmodel.model.train import GRAVITY, build_train, vehicle_centres
-    from railmodel.simulation import (DerailmentMonitor, SimulationError, contact_setup, flange_height,
-                                      flangeway_clearance, run_dynamic, seat_on_rails)
+    from railmodel.errors import SimulationError
+    from railmodel.model.runner import DerailmentMonitor, run_dynamic, seat_on_rails
+    from railmodel.scenario import contact_setup, flange_height, flangeway_clearance
 
     sc = setup.scenario
     sim = sc.simulation

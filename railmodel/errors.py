@@ -33,3 +33,7 @@ class TrackError(RailmodelError, ValueError):
         if key:
             where += f": {key!r}"
         super().__init__(f"{where}: {expected}")
+
+
+class SimulationError(RailmodelError):
+    """A run cannot be set up (bad combination of scenario, train and track)."""

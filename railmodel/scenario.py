@@ -1,8 +1,9 @@
-"""From a loaded scenario to the inputs of the quasi-static kernels.
+"""From a loaded scenario to the inputs of the kernels: quasi-static and contact.
 
 The only place that knows both the YAML data model (:mod:`railmodel.config`)
-and the argument lists of :mod:`railmodel.quasistatic`; the kernels know
-nothing of files.
+and the argument lists of :mod:`railmodel.quasistatic` and of the contact
+library (:func:`contact_setup`: the contact tables and law of a scenario's
+train and track); the kernels know nothing of files.
 """
 
 from dataclasses import dataclass
@@ -10,10 +11,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from railmodel.coupler_angle import QuasiStaticVehicle, pivot_positions
+from railmodel.errors import SimulationError
 from railmodel.quasistatic import assess_train, yq_map
 
 #: step between the evaluated train positions, m (the study's figures hold at 0.05 m)
 POSITION_STEP = 0.05
+#: m, plain-rail station of the turnout contact table before the blade tip
+SWITCH_PLAIN_MARGIN = 1.0
 
 
 @dataclass(frozen=True)
@@ -108,3 +112,122 @@ def map_scenario(setup, method="study", points=None):
         np.linspace(*grid.speeds, n), np.linspace(*grid.braking, n),
         cant=alignment.cant, method=method,
     )
+
+
+# --- contact ----------------------------------------------------------------------------------------
+
+
+def flange_height(profile):
+    """Flange height of a wheel profile: depth of the flange tip below the taping line, m.
+
+    The profile convention (railmodel.profiles.profile): ``z(0) = 0`` at the
+    taping line, the flange at ``z < 0``, so the height is ``-min(z)``
+    (28 mm for S1002, EN 13715).
+    """
+    return float(-np.min(profile.z))
+
+
+def flangeway_clearance(table, station=0):
+    """Lateral shift of first flange contact of the left wheel in a contact table, m.
+
+    The smallest shift ``y >= 0`` at which the left wheel's flange slot is the
+    touching zone (table gap 0); for S1002 on 60E1 at 1435 mm and 1360 mm
+    about 6 mm.
+    """
+    from railmodel.contact.tables import FIELD
+
+    gap = table.zones[station, :, 0, 1, FIELD["gap"]]
+    touching = (table.shift >= 0) & (gap <= 1e-9)
+    if not touching.any():
+        raise SimulationError(f"contact table ({table.description}): no flange contact within "
+                              f"{table.shift[-1] * 1e3:.1f} mm of lateral shift")
+    return float(table.shift[np.argmax(touching)])
+
+
+
+@dataclass(frozen=True)
+class ContactSetup:
+    """The contact law's data for a scenario: table, material, parameters, wheel profile."""
+
+    table: object
+    material: object
+    params: tuple
+    wheel_profile: object
+    wheel_radius: float
+    half_distance: float  # half the lateral distance of the taping lines, m
+
+
+def contact_setup(setup, shift_max=0.03, plain_rails=False):
+    """Contact table and law parameters for every wheelset of a scenario's train.
+
+    One table for the whole train: every vehicle must have the same wheelset
+    geometry (profile, radius, flange back). The wheel profile is a shipped
+    name (S1002) or a path as :func:`railmodel.profiles.load_profile` reads
+    it; the rail profile a shipped name or a path relative to the track file.
+    Friction: the scenario's ``wheel_rail_friction``; normal damping:
+    ``simulation.contact_damping``. Plain track: one station with
+    the track's rail profile on both sides. Turnout
+    (:func:`railmodel.contact.tables.turnout_contact_table`): the switch
+    profiles of the track file at their stations (``s`` from the switch
+    start, the diverging route's outer rail), the stock rail profile on the
+    inner rail, plain rail :data:`SWITCH_PLAIN_MARGIN` before the switch
+    start; after the last switch station its profile holds on (the closure
+    rails of the diverging curve worn like the switch end, as in the
+    study's heavily worn turnout).
+
+    Parameters
+    ----------
+    setup : railmodel.config.ScenarioSetup
+    shift_max : float
+        Lateral range of the table, m (flangeway clearance + derailment
+        margin must lie inside it).
+    plain_rails : bool
+        The track's rail profile on both sides also for a turnout (the
+        steady curving in its curve, :mod:`railmodel.curving`).
+
+    Returns
+    -------
+    ContactSetup
+    """
+    from railmodel.config.loader import resolve
+    from railmodel.contact.geometry import WheelRailPair
+    from railmodel.contact.tables import build_contact_table, turnout_contact_table
+    from railmodel.contact.wheelset import ContactMaterial, law_params
+    from railmodel.profiles import load_profile, load_switch
+
+    wheelsets = {(v.wheelset.wheel_profile, v.wheelset.nominal_wheel_radius, v.wheelset.flange_back_distance)
+                 for v in setup.train.vehicles}
+    if len(wheelsets) != 1:
+        raise SimulationError(f"{setup.train.file}: the contact model takes one wheelset geometry for the "
+                              f"whole train, the vehicles have {len(wheelsets)}: {sorted(wheelsets)}")
+    ws = setup.train.vehicles[0].wheelset
+    track = setup.track.config
+    wheel = load_profile(ws.wheel_profile, kind="wheel")
+    rail = load_profile(_track_file_path(setup, track.rail_profile), kind="rail")
+    inclination = 1.0 / track.rail_inclination if track.rail_inclination > 0 else 0.0
+    common = dict(inclination=inclination, gauge=track.gauge, flange_back=ws.flange_back_distance,
+                  wheel_radius=ws.nominal_wheel_radius)
+    material = ContactMaterial(friction=setup.scenario.wheel_rail_friction,
+                               damping=setup.scenario.simulation.contact_damping)
+    if setup.track.turnout is None or plain_rails:
+        table = build_contact_table([WheelRailPair(wheel, rail, **common)], [0.0], shift_max=shift_max,
+                                    E_star=material.contact_modulus)
+    else:
+        turnout = setup.track.turnout
+        switch = load_switch(resolve(setup.track.file, track.turnout.switch_profiles))
+        table = turnout_contact_table(wheel, switch, switch_start=turnout.s_switch_start,
+                                      outer_side="left" if turnout.direction == "right" else "right",
+                                      plain_rail=rail, plain_margin=SWITCH_PLAIN_MARGIN,
+                                      plain_after_switch=False, shift_max=shift_max,
+                                      E_star=material.contact_modulus, **common)
+    return ContactSetup(table, material, law_params(table, material), wheel, ws.nominal_wheel_radius,
+                        ws.contact_point_distance / 2)
+
+
+def _track_file_path(setup, name):
+    """A profile named in the track file: a shipped name, or a path relative to that file."""
+    from railmodel.config.loader import resolve
+
+    path = resolve(setup.track.file, name)
+    return str(path) if path.is_file() else name
+

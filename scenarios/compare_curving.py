@@ -35,8 +35,8 @@ def main(argv=None):
     Q = ds["Q"].values[w].mean(axis=0).reshape(-1, 2)
     shift = ds["wheelset_lateral"].values[w].mean(axis=0)
     aoa = ds["wheelset_yaw"].values[w].mean(axis=0)
-    print(f"| wheelset (vehicle, bogie, axle) | Y left, kN (dynamic / steady) | Y right | Q left | Q right "
-          f"| Y/Q left | shift, mm | angle of attack, mrad |")
+    print("| wheelset (vehicle, bogie, axle) | Y left, kN (dynamic / steady) | Y right | Q left | Q right "
+          "| Y/Q left | shift, mm | angle of attack, mrad |")
     print("|---|---|---|---|---|---|---|---|")
     for k in range(8):
         v, b, a = qs.wheelset_index[k]

@@ -149,7 +149,7 @@ def perturbed_run(setup, cs, speed, shift, duration):
     Parameters
     ----------
     setup : railmodel.config.ScenarioSetup
-    cs : railmodel.simulation.ContactSetup
+    cs : railmodel.scenario.ContactSetup
     speed, shift, duration : float
         m/s, m, s.
 
@@ -157,7 +157,7 @@ def perturbed_run(setup, cs, speed, shift, duration):
     -------
     ds : xarray.Dataset
         The runner's outputs (:func:`railmodel.simulation.outputs_dataset`).
-    derailment : railmodel.simulation.Derailment or None
+    derailment : railmodel.model.runner.Derailment or None
     wall : float
         Wall time of the run, s.
     """
@@ -168,8 +168,9 @@ def perturbed_run(setup, cs, speed, shift, duration):
     from railmodel.contact.wheelset import PATCH_FIELDS, contact_law
     from railmodel.model.contact_object import WheelRailContact
     from railmodel.model.train import build_train
-    from railmodel.simulation import (DerailmentMonitor, WheelLabels, flange_height, flangeway_clearance,
-                                      outputs_dataset, run_dynamic, seat_on_rails)
+    from railmodel.model.runner import DerailmentMonitor, run_dynamic, seat_on_rails
+    from railmodel.scenario import flange_height, flangeway_clearance
+    from railmodel.simulation import WheelLabels, outputs_dataset
 
     wall0 = time.perf_counter()
     sim = setup.scenario.simulation
@@ -215,7 +216,7 @@ def measures(ds, derailment, speed, axle_load):
     ----------
     ds : xarray.Dataset
         Outputs of :func:`perturbed_run`.
-    derailment : railmodel.simulation.Derailment or None
+    derailment : railmodel.model.runner.Derailment or None
     speed : float
         m/s.
     axle_load : float
@@ -266,7 +267,7 @@ class Study:
     ----------
     setup : railmodel.config.ScenarioSetup
         Scenario with the one-vehicle train and the tangent track.
-    cs : railmodel.simulation.ContactSetup
+    cs : railmodel.scenario.ContactSetup
     folder : pathlib.Path
         Cache of finished runs.
     shift, duration : float
@@ -380,7 +381,7 @@ def main(argv=None):
     if args.duration < 2.0 * RMS_WINDOW:
         ap.error(f"--duration must be at least {2.0 * RMS_WINDOW:g} s")
 
-    from railmodel.simulation import contact_setup
+    from railmodel.scenario import contact_setup
 
     vehicle_file, args.out = args.vehicle.resolve(), args.out.resolve()
     travel = args.high / KMH * args.duration

@@ -19,7 +19,8 @@ from railmodel.contact.tables import rolling_radius_difference
 from railmodel.contact.wheelset import PF
 from railmodel.curving import CurvingError, steady_curving
 from railmodel.quasistatic import coupler_forces, longitudinal_forces
-from railmodel.simulation import contact_setup, simulate
+from railmodel.scenario import contact_setup
+from railmodel.simulation import simulate
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 

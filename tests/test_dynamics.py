@@ -23,17 +23,9 @@ from railmodel.model.contact_object import WheelRailContact
 from railmodel.model.newton_jacobian import ContactNewtonJacobian
 from railmodel.model.track_section import SECTION_COORDINATES, add_track_sections
 from railmodel.model.train import GRAVITY, build_train
-from railmodel.simulation import (
-    DerailmentMonitor,
-    WheelLabels,
-    contact_setup,
-    flange_height,
-    flangeway_clearance,
-    outputs_dataset,
-    run_dynamic,
-    seat_on_rails,
-    solver_settings,
-)
+from railmodel.model.runner import DerailmentMonitor, run_dynamic, seat_on_rails, solver_settings
+from railmodel.scenario import contact_setup, flange_height, flangeway_clearance
+from railmodel.simulation import WheelLabels, outputs_dataset
 from railmodel.track import Alignment
 
 #: lateral range of the contact table, m: that of ``simulate`` (derailment margin + 15 mm)

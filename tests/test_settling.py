@@ -17,16 +17,10 @@ from railmodel.model import settling
 from railmodel.model.settling import apply_equilibrium, curving_equilibrium
 from railmodel.model.train import GRAVITY, build_train
 from railmodel.scenario import assess_scenario
-from railmodel.simulation import (
-    DerailmentMonitor,
-    SimulationError,
-    contact_setup,
-    flange_height,
-    flangeway_clearance,
-    run_dynamic,
-    seat_on_rails,
-    simulate,
-)
+from railmodel.errors import SimulationError
+from railmodel.model.runner import DerailmentMonitor, run_dynamic, seat_on_rails
+from railmodel.scenario import contact_setup, flange_height, flangeway_clearance
+from railmodel.simulation import simulate
 
 #: front bogie pivot in the R = 260 m arc (which starts at s = 310 m), m
 S_ARC = 450.0

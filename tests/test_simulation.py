@@ -16,16 +16,9 @@ import pytest
 from railmodel.config import load_scenario
 from railmodel.config.schema import EffortStart
 from railmodel.profiles import load_profile
-from railmodel.simulation import (
-    DerailmentMonitor,
-    WheelLabels,
-    flange_height,
-    outputs_dataset,
-    run_dynamic,
-    simulate,
-    wheel_rise,
-    write_results,
-)
+from railmodel.model.runner import DerailmentMonitor, run_dynamic, wheel_rise
+from railmodel.scenario import flange_height
+from railmodel.simulation import WheelLabels, outputs_dataset, simulate, write_results
 from railmodel.model.braking import effort_ramp
 from numba import njit
 

@@ -7,7 +7,8 @@ from railmodel.cli.options import add_scenario_options, scenario_overrides
 
 def run(args):
     from railmodel.config import load_scenario
-    from railmodel.simulation import SimulationError, simulate, write_results
+    from railmodel.errors import SimulationError
+    from railmodel.simulation import simulate, write_results
 
     if args.plot and not args.out:
         raise SimulationError("--plot needs --out DIR (the figures go to DIR/figures)")

@@ -84,7 +84,8 @@ from scipy.spatial.transform import Rotation
 from railmodel.model import exudyn_silent
 from railmodel.model.bodies import WHEELSET, place_on_track
 from railmodel.model.train import GRAVITY, NEWTON_ABSOLUTE_TOLERANCE, build_train
-from railmodel.simulation import SimulationError, solver_settings
+from railmodel.errors import SimulationError
+from railmodel.model.runner import solver_settings
 
 #: stiffness of the soft spring along the track tangent that fixes each wheelset's free rolling in the
 #: static solve, N/m (a numerical device: the springs of the vehicles ahead of a coupler load it with
@@ -167,7 +168,7 @@ def curving_equilibrium(train_setup, track, s_front, speed, gravity=GRAVITY):
     the wheelsets free to roll along the track; where neither converges,
     warns and falls back to wheelsets held in all six coordinates (the
     couplers then keep the forces of the unstretched train). Raises
-    :class:`railmodel.simulation.SimulationError` when no method finds the
+    :class:`railmodel.errors.SimulationError` when no method finds the
     equilibrium.
     """
     for rolling in (True, False):
