@@ -549,7 +549,7 @@ def steady_curving(setup, radius=None, cant=None, progress=False):
     from railmodel.model.train import GRAVITY, build_train, vehicle_centres
     from railmodel.errors import SimulationError
     from railmodel.model.runner import DerailmentMonitor, run_dynamic, seat_on_rails
-    from railmodel.scenario import contact_setup, flange_height, flangeway_clearance
+    from railmodel.scenario import contact_setup, flange_height, first_flange_contact
 
     sc = setup.scenario
     sim = sc.simulation
@@ -599,7 +599,7 @@ def steady_curving(setup, radius=None, cant=None, progress=False):
 
     # relaxation: the dynamic model run into its steady curving from the placement
     where = f"{setup.file}: steady curving at R = {1 / abs(curvature):.1f} m, {sc.speed * 3.6:.1f} km/h"
-    lateral_limit = flangeway_clearance(cs.table) + sim.derailment.lateral_margin
+    lateral_limit = first_flange_contact(cs.table) + sim.derailment.lateral_margin
     monitor = DerailmentMonitor(lateral_limit, flange_height(cs.wheel_profile), sim.derailment.lift_off_time)
     wall0 = time.perf_counter()
     ramped = _RampedEffort(effort, coupler_loads) if effort.loads or coupler_loads else None

@@ -127,12 +127,15 @@ def flange_height(profile):
     return float(-np.min(profile.z))
 
 
-def flangeway_clearance(table, station=0):
+def first_flange_contact(table, station=0):
     """Lateral shift of first flange contact of the left wheel in a contact table, m.
 
     The smallest shift ``y >= 0`` at which the left wheel's flange slot is the
     touching zone (table gap 0); for S1002 on 60E1 at 1435 mm and 1360 mm
-    about 6 mm.
+    about 6 mm. The derailment monitor's lateral limit starts here. Not the
+    geometric flangeway clearance of
+    :func:`railmodel.contact.geometry.flangeway_clearance` (the gap at gauge
+    height, 6.59 mm for the same pair).
     """
     from railmodel.contact.tables import FIELD
 

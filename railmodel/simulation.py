@@ -46,9 +46,10 @@ import numpy as np
 
 from railmodel.config.schema import KMH
 from railmodel.errors import SimulationError
+from railmodel.files import atomic_path, write_text
 from railmodel.model.contact_object import PATCH_FIELDS as PATCH_OUTPUTS  # per-patch quantities of the Dataset
 from railmodel.model.runner import Derailment, DerailmentMonitor, run_dynamic, seat_on_rails
-from railmodel.scenario import contact_setup, flange_height, flangeway_clearance
+from railmodel.scenario import contact_setup, flange_height, first_flange_contact
 
 #: patch slots of a wheel in the outputs: the contact tables' regions of the wheel profile
 PATCHES = ("tread", "flange")
@@ -198,7 +199,7 @@ def simulate(setup, duration=None, progress=False, jacobian=True, curving=True):
         raise SimulationError(f"duration must be positive (s), got {duration}")
     # the table must cover the derailment limit; first flange contact of S1002/60E1 is near 6 mm
     cs = contact_setup(setup, shift_max=round(sim.derailment.lateral_margin + 0.015, 4))
-    lateral_limit = flangeway_clearance(cs.table) + sim.derailment.lateral_margin
+    lateral_limit = first_flange_contact(cs.table) + sim.derailment.lateral_margin
     if lateral_limit > cs.table.shift[-1]:
         raise SimulationError(f"contact table covers +-{cs.table.shift[-1] * 1e3:.1f} mm, less than the lateral "
                               f"derailment limit {lateral_limit * 1e3:.1f} mm: lower simulation.derailment.lateral_margin")
@@ -495,9 +496,8 @@ def write_results(result, out_dir):
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     nc = out / "outputs.nc"
-    tmp = out / "outputs.nc.tmp"
-    result.dataset.to_netcdf(tmp, engine="scipy")
-    tmp.replace(nc)
+    with atomic_path(nc) as tmp:
+        result.dataset.to_netcdf(tmp, engine="scipy")
     js = out / "summary.json"
-    js.write_text(json.dumps(result.summary, indent=2) + "\n")
+    write_text(js, json.dumps(result.summary, indent=2) + "\n")
     return nc, js

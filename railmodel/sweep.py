@@ -42,6 +42,7 @@ import numpy as np
 
 from railmodel.config.schema import COUPLER_NAMES, KMH
 from railmodel.errors import RailmodelError
+from railmodel.files import atomic_path, write_text
 
 #: run statuses: a finished run; derailment; solver failure; an exception in the run
 #: the coupler names of the command line and their scenario keys
@@ -280,9 +281,8 @@ def run_one(scenario_path, speed_kmh, braking, coupler, duration, out_dir):
     encoding = {v: {"dtype": "float32"} for v in ds.data_vars if ds[v].dtype.kind == "f"}
     name = run_key(case_name(scenario_path), coupler, speed_kmh, braking) + ".nc"
     path = Path(out_dir) / name
-    tmp = path.with_name(f".{name}.{os.getpid()}.tmp")
-    ds.to_netcdf(tmp, engine="scipy", encoding=encoding)
-    os.replace(tmp, path)
+    with atomic_path(path) as tmp:
+        ds.to_netcdf(tmp, engine="scipy", encoding=encoding)
     return dict(result.summary, netcdf=name)
 
 
@@ -335,17 +335,6 @@ def execute(spec, runs_dir, run_fn=None):
 # --- the sweep directory ------------------------------------------------------------------------------------
 
 
-def write_atomic(path, text):
-    """Write ``text`` to ``path`` through a temporary file in the same directory and :func:`os.replace`."""
-    path = Path(path)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "w") as f:
-        f.write(text)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
-
-
 class SweepWarning(UserWarning):
     """A resumed sweep whose inputs changed since its first runs."""
 
@@ -386,7 +375,7 @@ def _check_manifest(out, specs, duration):
         cases = dict(old["cases"], **cases)
         hashes = dict(old.get("scenario_sha256", {}), **{c: h for c, h in hashes.items()
                                                         if c not in old.get("scenario_sha256", {})})
-    write_atomic(path, json.dumps({"duration": duration, "cases": cases, "scenario_sha256": hashes}, indent=2) + "\n")
+    write_text(path, json.dumps({"duration": duration, "cases": cases, "scenario_sha256": hashes}, indent=2) + "\n")
 
 
 def validate_grid(specs):
@@ -490,11 +479,10 @@ def write_summary(out_dir):
     out = Path(out_dir)
     records = load_records(out)
     table = summary_table(records)
-    write_atomic(out / "summary.csv", table.to_csv(index=False))
+    write_text(out / "summary.csv", table.to_csv(index=False))
     if records:
-        tmp = out / f".sweep.nc.{os.getpid()}.tmp"
-        sweep_cube(records).to_netcdf(tmp, engine="scipy")
-        os.replace(tmp, out / "sweep.nc")
+        with atomic_path(out / "sweep.nc") as tmp:
+            sweep_cube(records).to_netcdf(tmp, engine="scipy")
     return table
 
 
@@ -557,7 +545,7 @@ def run_sweep(specs, out_dir, workers=None, scheduler=None, run_fn=None, retry_f
     computed = []
 
     def save(record):
-        write_atomic(runs / f"{record['key']}.json", json.dumps(record, indent=1) + "\n")
+        write_text(runs / f"{record['key']}.json", json.dumps(record, indent=1) + "\n")
         computed.append(record["key"])
 
     bar = None

@@ -169,7 +169,7 @@ def perturbed_run(setup, cs, speed, shift, duration):
     from railmodel.model.contact_object import WheelRailContact
     from railmodel.model.train import build_train
     from railmodel.model.runner import DerailmentMonitor, run_dynamic, seat_on_rails
-    from railmodel.scenario import flange_height, flangeway_clearance
+    from railmodel.scenario import flange_height, first_flange_contact
     from railmodel.simulation import WheelLabels, outputs_dataset
 
     wall0 = time.perf_counter()
@@ -191,7 +191,7 @@ def perturbed_run(setup, cs, speed, shift, duration):
     contact = WheelRailContact(mbs, model.wheelset_nodes, alignment, contact_law, cs.params, fields=PATCH_FIELDS)
     seat_on_rails(mbs, model, contact, setup.train, GRAVITY)
     mbs.Assemble()
-    monitor = DerailmentMonitor(flangeway_clearance(cs.table) + sim.derailment.lateral_margin,
+    monitor = DerailmentMonitor(first_flange_contact(cs.table) + sim.derailment.lateral_margin,
                                 flange_height(cs.wheel_profile), sim.derailment.lift_off_time)
     rec, derailment, _ = run_dynamic(mbs, contact, sim.time_step, duration, OUTPUT_RATE, monitor, cs.wheel_radius,
                                      cs.half_distance)

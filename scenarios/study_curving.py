@@ -33,7 +33,8 @@ def main(argv=None):
     import pandas as pd
     from tqdm import tqdm
 
-    from railmodel.sweep import COLUMNS, write_atomic
+    from railmodel.files import write_text
+    from railmodel.sweep import COLUMNS
 
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--sweep", type=Path, default=ROOT / "docs" / "study", help="sweep directory (its summary.csv)")
@@ -48,12 +49,12 @@ def main(argv=None):
         jobs = {pool.submit(estimate, str((ROOT / row.scenario).resolve()), row.speed_kmh, row.braking,
                             row.coupler): row.key for row in todo}
         for job in tqdm(as_completed(jobs), total=len(jobs), desc="steady curving", unit="run"):
-            write_atomic(args.store / f"{jobs[job]}.json", json.dumps(job.result()))
+            write_text(args.store / f"{jobs[job]}.json", json.dumps(job.result()))
     results = {key: json.loads((args.store / f"{key}.json").read_text()) for key in table["key"]}
     table["curving_Y_Q"] = [np.nan if results[k]["curving_Y_Q"] is None else results[k]["curving_Y_Q"]
                             for k in table["key"]]
     table["dmc_curving"] = table["max_Y_Q"] / table["curving_Y_Q"]
-    write_atomic(args.sweep / "summary.csv", table[[c for c in COLUMNS if c in table]].to_csv(index=False))
+    write_text(args.sweep / "summary.csv", table[[c for c in COLUMNS if c in table]].to_csv(index=False))
     notes = {k: r["curving_note"] for k, r in results.items() if r["curving_note"]}
     for key, note in notes.items():
         print(f"{key}: no estimate: {note}")

@@ -24,7 +24,7 @@ from railmodel.model.newton_jacobian import ContactNewtonJacobian
 from railmodel.model.track_section import SECTION_COORDINATES, add_track_sections
 from railmodel.model.train import GRAVITY, build_train
 from railmodel.model.runner import DerailmentMonitor, run_dynamic, seat_on_rails, solver_settings
-from railmodel.scenario import contact_setup, flange_height, flangeway_clearance
+from railmodel.scenario import contact_setup, flange_height, first_flange_contact
 from railmodel.simulation import WheelLabels, outputs_dataset
 from railmodel.track import Alignment
 
@@ -93,7 +93,7 @@ def run_wagon(setup, cs, s_front, duration, output_rate, wheelset_shift=0.0, reu
     """
     sim = setup.scenario.simulation
     mbs, model, wr = wagon_system(setup, cs, s_front, wheelset_shift, track_support)
-    monitor = DerailmentMonitor(flangeway_clearance(cs.table) + sim.derailment.lateral_margin,
+    monitor = DerailmentMonitor(first_flange_contact(cs.table) + sim.derailment.lateral_margin,
                                 flange_height(cs.wheel_profile), sim.derailment.lift_off_time)
     indices = wr.coordinate_indices(mbs)
 
@@ -227,7 +227,7 @@ def test_free_wheelset_kinematic_wavelength_matches_klingel(wagon_setup, contact
     mbs, wr = free_wheelset(contact, wagon.wheelset, wagon.mass * GRAVITY / 4, track, s0=10.0, speed=5.0,
                             lateral=3e-3)
     sim = wagon_setup.scenario.simulation
-    monitor = DerailmentMonitor(flangeway_clearance(contact.table), flange_height(contact.wheel_profile),
+    monitor = DerailmentMonitor(first_flange_contact(contact.table), flange_height(contact.wheel_profile),
                                 sim.derailment.lift_off_time)  # flange contact would end the run
     rec, derailment, _ = run_dynamic(mbs, wr, sim.time_step, 4.0, 100.0, monitor, contact.wheel_radius,
                                      contact.half_distance)

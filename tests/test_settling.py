@@ -19,7 +19,7 @@ from railmodel.model.train import GRAVITY, build_train
 from railmodel.scenario import assess_scenario
 from railmodel.errors import SimulationError
 from railmodel.model.runner import DerailmentMonitor, run_dynamic, seat_on_rails
-from railmodel.scenario import contact_setup, flange_height, flangeway_clearance
+from railmodel.scenario import contact_setup, flange_height, first_flange_contact
 from railmodel.simulation import simulate
 
 #: front bogie pivot in the R = 260 m arc (which starts at s = 310 m), m
@@ -54,7 +54,7 @@ def carbody_lateral_run(setup, s_front, duration, settle):
         s_car[:] = proj.s
         return {"lateral": ("vehicle", proj.lateral)}
 
-    monitor = DerailmentMonitor(flangeway_clearance(cs.table) + sim.derailment.lateral_margin,
+    monitor = DerailmentMonitor(first_flange_contact(cs.table) + sim.derailment.lateral_margin,
                                 flange_height(cs.wheel_profile), sim.derailment.lift_off_time)
     rec, derailment, _ = run_dynamic(mbs, wr, sim.time_step, duration, 50.0, monitor, cs.wheel_radius,
                                      cs.half_distance, probes=[probe])

@@ -53,6 +53,7 @@ import railmodel
 from railmodel.contact import geometry, hertz
 from railmodel.contact.geometry import ContactGeometryError, place_pair, region_zones, rigid_contact, side_poses
 from railmodel.contact.hertz import hertz_constants
+from railmodel.files import atomic_path
 
 #: fields per zone slot, last axis of :attr:`ContactTable.zones`
 TABLE_FIELDS = (
@@ -270,10 +271,9 @@ def build_contact_table(pairs, stations=None, shift_max=0.015, shift_step=1e-4,
     table = ContactTable(shift, stations, roll, height, zones, p0.wheel_radius, float(E_star), description)
     if cache:
         path.parent.mkdir(parents=True, exist_ok=True)
-        tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
-        np.savez(tmp, shift=shift, station=stations, roll=roll, height=height, zones=zones,
-                 wheel_radius=p0.wheel_radius, E_star=E_star, description=description)
-        os.replace(tmp, path)
+        with atomic_path(path) as tmp, open(tmp, "wb") as f:  # a file object: savez adds no suffix
+            np.savez(f, shift=shift, station=stations, roll=roll, height=height, zones=zones,
+                     wheel_radius=p0.wheel_radius, E_star=E_star, description=description)
     return table
 
 
