@@ -47,7 +47,8 @@ import numpy as np
 from railmodel.config.schema import KMH
 from railmodel.errors import SimulationError
 from railmodel.files import atomic_path, write_text
-from railmodel.model.contact_object import PATCH_FIELDS as PATCH_OUTPUTS  # per-patch quantities of the Dataset
+from railmodel.contact.fields import INTERFACE as PATCH_OUTPUTS  # per-patch quantities of the Dataset
+from railmodel.contact.fields import MEANINGS, UNITS
 from railmodel.model.runner import Derailment, DerailmentMonitor, run_dynamic, seat_on_rails
 from railmodel.scenario import contact_setup, flange_height, first_flange_contact
 
@@ -115,12 +116,10 @@ def outputs_dataset(rec, contact, labels, attrs=None):
         "bogie_vehicle": ("bogie", labels.bogies[:, 0]),
         "bogie_bogie": ("bogie", labels.bogies[:, 1]),
     }
-    units = {"normal_force": "N", "creep_force_long": "N", "creep_force_lat": "N", "Y": "N", "Q": "N",
-             "x_contact": "m", "y_contact": "m", "y_wheel": "m", "contact_angle": "rad", "creepage_long": "1",
-             "creepage_lat": "1", "spin": "1/m", "penetration": "m"}
     data = {}
     for name in WHEEL_SUMS:
-        data[name] = (("time", "wheel"), p[..., fi[name]].sum(axis=-1), {"units": units[name]})
+        data[name] = (("time", "wheel"), p[..., fi[name]].sum(axis=-1),
+                      {"units": UNITS[name], "long_name": f"{MEANINGS[name]}, sum over the wheel's patches"})
     from railmodel.evaluation import basis_series, y_q_ratio
 
     data["Y_Q"] = (("time", "wheel"), y_q_ratio(data["Y"][1], data["Q"][1]), {"units": "1"})
@@ -134,7 +133,8 @@ def outputs_dataset(rec, contact, labels, attrs=None):
     data["bogie_H_Q"] = (("time", "bogie"), bases.bogie_H_Q,
                          {"units": "1", "long_name": "|mean SigmaY| / mean Q of the flanging wheels"})
     for name in PATCH_OUTPUTS:
-        data[f"patch_{name}"] = (("time", "wheel", "patch"), p[..., fi[name]], {"units": units[name]})
+        data[f"patch_{name}"] = (("time", "wheel", "patch"), p[..., fi[name]],
+                                 {"units": UNITS[name], "long_name": MEANINGS[name]})
     kin_units = {"s": "m", "lateral": "m", "vertical": "m", "roll": "rad", "yaw": "rad", "speed": "m/s",
                  "spin": "rad/s"}
     for name, arr in rec.kin.items():

@@ -245,3 +245,14 @@ def test_record_reuses_the_converged_evaluation():
     contact.evaluate(q2, q_t)
     np.testing.assert_array_equal(moved, contact.patches)
     assert not np.array_equal(moved, recorded)
+
+
+def test_patch_fields_have_one_definition():
+    """The contact-law interface's fields are the start of the shipped law's (railmodel.contact.fields), and a
+    run's Dataset takes each patch variable's unit and meaning from that registry."""
+    from railmodel.contact import fields
+    from railmodel.contact.wheelset import PATCH_FIELDS as LAW_FIELDS
+
+    assert PATCH_FIELDS == LAW_FIELDS[:N_FIELDS] == fields.INTERFACE
+    assert LAW_FIELDS == fields.PATCH_FIELDS and len(set(LAW_FIELDS)) == len(LAW_FIELDS)
+    assert {fields.UNITS[n] for n in ("normal_force", "Y", "Q")} == {"N"} and fields.UNITS["spin"] == "1/m"

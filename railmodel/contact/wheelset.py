@@ -60,6 +60,7 @@ from numba import njit
 from scipy.optimize import brentq
 
 from railmodel.contact.fastsim import fastsim_patch_nb
+from railmodel.contact.fields import PATCH_FIELDS
 from railmodel.contact.geometry import place_pair, wheelset_contact
 from railmodel.contact.hertz import contact_modulus, hertz_constants
 from railmodel.contact.kalker import kalker_coefficients_nb
@@ -67,28 +68,7 @@ from railmodel.contact.tables import FIELD as TF
 from railmodel.contact.tables import TABLE_FIELDS, table_point_nb
 from railmodel.errors import RailmodelError
 
-#: per-patch output fields, last axis of ``patches``. The first 13 are those of
-#: the contact-law interface of railmodel.model.contact_object, same order.
-PATCH_FIELDS = (
-    "normal_force",  # N, along the contact normal, >= 0
-    "creep_force_long",  # N, tangential force of the rail on the wheel, e_x (patch axes)
-    "creep_force_lat",  # N, tangential force of the rail on the wheel, e_y (patch axes)
-    "Y",  # N, lateral force of the wheel on the rail, track axes, + towards the field side
-    "Q",  # N, vertical force of the wheel on the rail, track axes, + down
-    "x_contact",  # m, contact point ahead of the wheelset centre, track axes
-    "y_contact",  # m, contact point lateral position from the track centre, + left
-    "y_wheel",  # m, contact point in the wheel profile's own lateral coordinate
-    "contact_angle",  # rad, positive towards the flange
-    "creepage_long",  # -
-    "creepage_lat",  # -
-    "spin",  # 1/m
-    "penetration",  # m, normal approach, > 0 in contact
-    "y_rail",  # m, contact point in the rail profile's own lateral coordinate
-    "semi_axis_long",  # a, m
-    "semi_axis_lat",  # b, m
-    "max_pressure",  # p0, Pa
-    "spin_moment",  # N m, of the rail on the wheel about n
-)
+#: number of per-patch output fields (names, units and meanings: railmodel.contact.fields)
 N_PATCH_FIELDS = len(PATCH_FIELDS)
 PF = {name: i for i, name in enumerate(PATCH_FIELDS)}
 

@@ -72,25 +72,13 @@ import exudyn.itemInterface as eii
 import numpy as np
 from numba import njit
 
+from railmodel.contact.fields import INTERFACE
 from railmodel.model.bodies import rotation_vector_matrix
 from railmodel.track.alignment import project_point, track_rotation
 
-#: per-patch output fields, in the order of the last axis of ``patches``
-PATCH_FIELDS = (
-    "normal_force",  # N, along the contact normal, >= 0
-    "creep_force_long",  # N, tangential force on the wheel, rolling direction (contact frame)
-    "creep_force_lat",  # N, tangential force on the wheel, lateral in the contact plane
-    "Y",  # N, lateral force of the wheel on the rail, track axes, + towards the field side
-    "Q",  # N, vertical force of the wheel on the rail, track axes, + down
-    "x_contact",  # m, contact point ahead of the wheelset centre, track axes
-    "y_contact",  # m, contact point lateral position from the track centre, + left
-    "y_wheel",  # m, contact point in the wheel profile's own lateral coordinate (for flange climb)
-    "contact_angle",  # rad, positive towards the flange
-    "creepage_long",  # longitudinal creepage, dimensionless
-    "creepage_lat",  # lateral creepage, dimensionless
-    "spin",  # spin creepage, 1/m
-    "penetration",  # m, approach of wheel and rail, > 0 in contact
-)
+#: per-patch output fields of the contact-law interface, in the order of the last axis of ``patches``
+#: (railmodel.contact.fields: names, units, meanings)
+PATCH_FIELDS = INTERFACE
 N_FIELDS = len(PATCH_FIELDS)
 FIELD = {name: i for i, name in enumerate(PATCH_FIELDS)}
 
