@@ -129,6 +129,31 @@ def test_arc_segment_needs_radius(scenario_tree):
         load_scenario(scenario_tree / "curve_braking.yaml")
 
 
+@pytest.mark.parametrize("change, key, expected", [
+    (lambda seg: seg.pop("radius_end"), "radius_end", "missing"),  # a clothoid needs it
+    (lambda seg: seg.__setitem__("radius_end", -260.0), "radius_end", "positive"),
+    (lambda seg: seg.__setitem__("length", 0.0), "length", "positive"),
+    (lambda seg: seg.__setitem__("cant_end", 2.0), "cant_end", "cant height"),
+])
+def test_segment_rules_have_one_definition(scenario_tree, change, key, expected):
+    """The YAML segment's rules are Alignment.from_segments' (the schema gives the keys and types): its
+    errors come back with the file's key path."""
+    track = scenario_tree / "tracks/curve_r260.yaml"
+    edit(track, lambda d: change(d["alignment"][1]))
+    with pytest.raises(ConfigError) as err:
+        load_scenario(scenario_tree / "curve_braking.yaml")
+    assert err.value.key == f"alignment[1].{key}" and expected in str(err.value)
+
+
+def test_segment_takes_a_constant_cant(scenario_tree):
+    """``cant`` (one height over the segment), as Alignment.from_segments takes it, is a key of the YAML too:
+    0.1 m over the 1.5 m reference raises the outer (left) rail of the right-hand arc by asin(0.1/1.5)."""
+    track = scenario_tree / "tracks/curve_r260.yaml"
+    edit(track, lambda d: d["alignment"][2].__setitem__("cant", 0.1))
+    alignment = load_scenario(scenario_tree / "curve_braking.yaml").track.alignment
+    assert float(alignment.cant(600.0)) == pytest.approx(math.asin(0.1 / 1.5), rel=1e-12)
+
+
 def test_yaml_syntax_error_names_line(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("name: x\nmass: [1, 2\n")

@@ -289,19 +289,21 @@ class Train(Strict):
 class Segment(Strict):
     """One alignment segment: curvature and cant vary linearly along it.
 
-    Which keys a segment type takes is checked by
-    :meth:`railmodel.track.Alignment.from_segments` (errors come back with this
-    file's key path).
+    The keys and their types only: which keys a segment type takes and needs,
+    and the values' ranges, have one definition,
+    :meth:`railmodel.track.Alignment.from_segments` (its errors come back with
+    this file's key path).
     """
 
     type: Literal["tangent", "clothoid", "arc"]
-    length: Positive  # m
-    radius: Optional[Positive] = None  # m, arc only
-    radius_start: Optional[Positive] = None  # m, clothoid; omitted = end curvature of the previous segment
-    radius_end: Optional[Positive] = None  # m, clothoid; omitted = straight
+    length: float  # m, > 0
+    radius: Optional[float] = None  # m, arc: required
+    radius_start: Optional[float] = None  # m, clothoid; omitted = end curvature of the previous segment
+    radius_end: Optional[float] = None  # m, clothoid: required (.inf for a straight end)
     direction: Optional[Literal["left", "right"]] = None  # arc, clothoid, canted tangent
-    cant_start: Optional[NonNegative] = None  # m, superelevation of the outer rail; omitted = continue
-    cant_end: Optional[NonNegative] = None  # m, at the end; omitted = continue
+    cant: Optional[float] = None  # m, superelevation of the outer rail over the whole segment
+    cant_start: Optional[float] = None  # m, superelevation of the outer rail at the start; omitted = continue
+    cant_end: Optional[float] = None  # m, at the end; omitted = continue
 
 
 class Turnout(Strict):
