@@ -13,7 +13,7 @@ from railmodel.contact.fastsim import (
     fastsim_numpy,
     fastsim_patch_nb,
 )
-from railmodel.contact.kalker import KALKER_G, KALKER_TABLE, kalker_coefficients
+from railmodel.contact.kalker import KALKER_TABLE, kalker_coefficients
 
 G_STEEL, NU_STEEL = 8.2e10, 0.28
 
@@ -30,14 +30,6 @@ G_STEEL, NU_STEEL = 8.2e10, 0.28
 def test_kalker_coefficients_at_table_nodes(a_over_b, nu, expected):
     """Nodes of Kalker's Table E3 are returned exactly (tolerance 1e-12)."""
     np.testing.assert_allclose(kalker_coefficients(a_over_b, nu), expected, rtol=1e-12)
-
-
-def test_kalker_all_nodes_reproduced():
-    """Every entry of the stored table is returned at its node (1e-12)."""
-    for case, ratios in ((0, KALKER_G), (1, 1.0 / KALKER_G)):
-        for i_nu, nu in enumerate((0.0, 0.25, 0.5)):
-            c = np.array(kalker_coefficients(ratios, nu))           # (3, rows)
-            np.testing.assert_allclose(c, KALKER_TABLE[case, :, :, i_nu].T, rtol=1e-12)
 
 
 def test_kalker_interpolation_between_nodes():

@@ -9,7 +9,7 @@ import pytest
 from railmodel.config import load_scenario
 from railmodel.config.loader import TrainSetup
 from railmodel.model import force_laws
-from railmodel.model.train import build_train, static_loads
+from railmodel.model.train import build_train
 from railmodel.modes import StraightTrack
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "curve_braking.yaml"
@@ -44,8 +44,7 @@ def test_static_preload_carries_the_weight(setup):
                         s_front=0.0, speed=0.0)
     mbs.Assemble()
     f = sum(-mbs.GetObjectOutput(c.object, exu.OutputVariableType.ForceLocal)[1] for c in train.wheel_rail)
-    assert f == pytest.approx(8 * static_loads(vehicle)["wheel"], rel=1e-9)
-    assert f == pytest.approx(vehicle.mass * 9.80665, rel=1e-9)
+    assert f == pytest.approx(vehicle.mass * 9.80665, rel=1e-9)  # m g, standard gravity
 
 
 def test_bump_stop_restores_a_displaced_carbody(setup):

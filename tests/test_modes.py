@@ -66,7 +66,8 @@ def test_longitudinal_modes_follow_the_8_mass_chain(modes):
 
 def test_modes_cli_json_is_clean(capfd):
     """`railmodel modes --json` writes JSON only on stdout (Exudyn's solver banners kept off it), one
-    record per mode with the issue's keys; its wagon sway agrees with the module's (0.402 Hz)."""
+    record per mode with the issue's keys; its wagon sway is the reference's 0.42 Hz (docs/method.md
+    section 6) within the mode table's 10 % (measured 0.402 Hz)."""
     import json
 
     from railmodel.cli import main
@@ -75,4 +76,4 @@ def test_modes_cli_json_is_clean(capfd):
     records = json.loads(capfd.readouterr().out)
     assert {"frequency_hz", "damping_ratio", "label", "vehicle"} <= set(records[0])
     sway = [r["frequency_hz"] for r in records if r["label"] == "carbody sway" and r["vehicle"] == "wagon"]
-    assert float(np.median(sway)) == pytest.approx(0.402, abs=0.002)
+    assert float(np.median(sway)) == pytest.approx(REFERENCE[("carbody sway", "wagon")], rel=0.10)

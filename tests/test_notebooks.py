@@ -56,15 +56,15 @@ def test_stored_time_series_are_those_of_the_stored_runs():
     """The reduced time series of docs/data give back the per-wheel maximum Y/Q (50 ms rule) of their run records.
 
     Reference: each run's own summary (``wheels[w].max_Y_Q``, evaluated by
-    railmodel.simulation from ``evaluated_from_s`` on, in float64).
-    Tolerance: relative 1e-4, the stored Y and Q are float32 (7 digits).
+    railmodel.simulation from ``evaluated_from_s`` on, in float64), against the 50 ms rule computed
+    here by brute force (every window of 26 samples at 2 ms, its minimum, the largest of those),
+    not by railmodel.evaluation. Tolerance: relative 1e-4, the stored Y and Q are float32 (7 digits).
     """
     import json
 
     import numpy as np
     import xarray as xr
 
-    from railmodel.evaluation import sustained_maximum, y_q_ratio
 
     data = DOCS / "data"
     checked = 0
@@ -79,8 +79,11 @@ def test_stored_time_series_are_those_of_the_stored_runs():
             assert ds.sizes["coupler"] == 7, path.name
             if "Y" not in ds:
                 continue
-            yq = y_q_ratio(ds["Y"].values, ds["Q"].values)
-            ours = sustained_maximum(yq, dt, summary["y_q_window_s"])
+            Y, Q = ds["Y"].values.astype(float), ds["Q"].values.astype(float)
+            # a wheel off its rail (Q <= 1 N) has no quotient: 0 (docs/method.md section 7)
+            yq = np.where(Q > 1.0, Y / np.where(Q > 1.0, Q, 1.0), 0.0)
+            k = int(round(summary["y_q_window_s"] / dt)) + 1  # samples spanning 50 ms, both ends included
+            ours = np.lib.stride_tricks.sliding_window_view(yq, k, axis=0).min(axis=-1).max(axis=0)
             wheels = ds["wheel"].values
         theirs = np.array([np.nan if summary["wheels"][w]["max_Y_Q"] is None else summary["wheels"][w]["max_Y_Q"]
                            for w in wheels])
