@@ -37,3 +37,7 @@ class TrackError(RailmodelError, ValueError):
 
 class SimulationError(RailmodelError):
     """A run cannot be set up (bad combination of scenario, train and track)."""
+
+
+class SweepError(RailmodelError):
+    """A bad sweep specification (grid, couplers, directory): names the option and what was expected."""

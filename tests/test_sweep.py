@@ -227,7 +227,7 @@ def test_sweep_through_dask_scheduler(tmp_path, monkeypatch, capsys):
     """A LocalCluster on loopback (1 worker, threads): `railmodel sweep --scheduler ADDRESS`, 2 cases x 2 couplers."""
     from distributed import LocalCluster
 
-    monkeypatch.setattr(sweep, "run_one", standin)
+    monkeypatch.setattr(sweep.runs, "run_one", standin)
     out = tmp_path / "sweep"
     scenarios = [str(ROOT / "scenarios" / "curve_braking.yaml"), str(ROOT / "scenarios" / "turnout_braking.yaml")]
     with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp",

@@ -1,0 +1,146 @@
+"""The grid of a sweep: its axes from the command line's values, its runs and their keys."""
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from railmodel.config.schema import COUPLER_NAMES
+from railmodel.errors import SweepError
+
+#: decimals kept of grid values (speed km/h, braking coefficient): absorbs float rounding of ranges
+GRID_DECIMALS = 9
+#: the largest number of values one grid axis may have
+MAX_AXIS_VALUES = 1000
+
+
+def parse_values(text, option, minimum=None, positive=False):
+    """Grid values from ``"a,b,c"`` or an inclusive range ``"start:stop:step"``.
+
+    The range includes ``stop`` when it is ``start`` plus a whole number of
+    steps up to float rounding (``0:0.6:0.1`` gives 0, 0.1, ..., 0.6); values
+    are rounded to :data:`GRID_DECIMALS` decimals, so ``0.1 * 3`` is 0.3.
+
+    Parameters
+    ----------
+    text : str
+        The option's value.
+    option : str
+        Option name for error messages (e.g. ``--braking``).
+    minimum : float, optional
+        Smallest allowed value.
+    positive : bool
+        Values must be > 0.
+
+    Returns
+    -------
+    list of float
+        Sorted, without duplicates.
+
+    Raises
+    ------
+    SweepError
+        Unparseable numbers, a step that is not positive, a stop before the
+        start or not on the grid of steps, duplicates, out-of-range values.
+    """
+    text = str(text).strip()
+    if not text:
+        raise SweepError(f"{option}: empty; expected comma-separated values or start:stop:step")
+
+    def number(s):
+        try:
+            x = float(s)
+        except ValueError:
+            raise SweepError(f"{option}: {s.strip()!r} is not a number (in {text!r})") from None
+        if not math.isfinite(x):
+            raise SweepError(f"{option}: {s.strip()!r} is not a finite number")
+        return x
+
+    if ":" in text:
+        parts = text.split(":")
+        if len(parts) != 3:
+            raise SweepError(f"{option}: {text!r}: a range is start:stop:step (three numbers)")
+        start, stop, step = (number(p) for p in parts)
+        if not step > 0:
+            raise SweepError(f"{option}: {text!r}: the step must be positive, got {step:g}")
+        if stop < start:
+            raise SweepError(f"{option}: {text!r}: stop {stop:g} is below start {start:g}")
+        n = (stop - start) / step
+        whole = round(n)
+        if abs(n - whole) > 1e-6:
+            raise SweepError(f"{option}: {text!r}: stop {stop:g} is not start {start:g} plus a whole number "
+                             f"of steps {step:g} ({n:.4f} steps); the range includes its stop")
+        if whole + 1 > MAX_AXIS_VALUES:
+            raise SweepError(f"{option}: {text!r} gives {whole + 1} values, more than {MAX_AXIS_VALUES}")
+        values = [round(start + i * step, GRID_DECIMALS) for i in range(whole + 1)]
+        values[-1] = round(stop, GRID_DECIMALS)
+    else:
+        items = text.split(",")
+        if any(not p.strip() for p in items):
+            raise SweepError(f"{option}: {text!r} has an empty item between commas")
+        values = [round(number(p), GRID_DECIMALS) for p in items]
+    if len(set(values)) != len(values):
+        dup = sorted({v for v in values if values.count(v) > 1})
+        raise SweepError(f"{option}: {text!r}: repeated value(s) {', '.join(f'{v:g}' for v in dup)}")
+    for v in values:
+        if positive and not v > 0:
+            raise SweepError(f"{option}: {v:g} must be positive")
+        if minimum is not None and v < minimum:
+            raise SweepError(f"{option}: {v:g} is below the minimum {minimum:g}")
+    return sorted(values)
+
+
+def parse_couplers(text, option="--coupler"):
+    """Coupler kinds from ``"scharfenberg,buffer-chain"`` (scenario spelling ``buffer_chain`` accepted)."""
+    names = [p.strip() for p in str(text).split(",")]
+    out = []
+    for name in names:
+        key = COUPLER_NAMES.get(name) or (name if name in COUPLER_NAMES.values() else None)
+        if key is None:
+            raise SweepError(f"{option}: {name!r} is not a coupler kind; expected {' or '.join(COUPLER_NAMES)}")
+        if key in out:
+            raise SweepError(f"{option}: {name!r} given twice")
+        out.append(key)
+    return out
+
+
+def _fmt(x):
+    """A grid value for a run key: fixed 6 decimals without trailing zeros (40 -> '40', 0.1 -> '0.1')."""
+    return format(round(float(x), 6), ".6f").rstrip("0").rstrip(".")
+
+
+def run_key(case, coupler, speed_kmh, braking):
+    """File-safe name of one run, e.g. ``turnout_braking__scharfenberg__v40__mu0.4``."""
+    return f"{case}__{coupler}__v{_fmt(speed_kmh)}__mu{_fmt(braking)}"
+
+
+def case_name(scenario_path):
+    """The case a scenario file stands for in a sweep: its file stem."""
+    return Path(scenario_path).stem
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of a sweep. ``braking`` is the braking (or, for a pushing train, traction) coefficient."""
+
+    case: str
+    scenario: str  # path of the scenario file (absolute)
+    coupler: str  # scharfenberg | buffer_chain
+    speed_kmh: float
+    braking: float
+    duration: float = None  # s; None = the scenario's
+
+    @property
+    def key(self):
+        return run_key(self.case, self.coupler, self.speed_kmh, self.braking)
+
+
+def sweep_grid(scenarios, speeds_kmh, braking, couplers, duration=None):
+    """All runs of a sweep, case by case, coupler, speed and braking (the order they are submitted)."""
+    specs = []
+    for path in scenarios:
+        path = str(Path(path).resolve())
+        for coupler in couplers:
+            for v in speeds_kmh:
+                for mu in braking:
+                    specs.append(RunSpec(case_name(path), path, coupler, float(v), float(mu), duration))
+    return specs
