@@ -29,6 +29,11 @@ run: $(VENV)/.installed
 study: $(VENV)/.installed
 	$(BIN)/python scenarios/run_study.py --out out/study
 
+# The notebooks of docs/ executed and stored with their figures (after a change that moves one).
+.PHONY: notebooks
+notebooks: $(VENV)/.installed
+	$(BIN)/python docs/data/execute_notebooks.py
+
 test: $(VENV)/.installed
 	$(BIN)/python -m pytest
 

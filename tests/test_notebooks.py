@@ -1,6 +1,7 @@
 """The notebooks in docs/ run from top to bottom on the stored sweep (docs/data), so they never rot.
 
-Each notebook is executed by nbclient in a fresh ``python3`` kernel (the
+The notebooks are stored executed, with their figures (docs/data/execute_notebooks.py).
+Each notebook is executed again here by nbclient in a fresh ``python3`` kernel (the
 ipykernel of this environment: jupyter_client starts it with this
 interpreter), with docs/ as its working directory as when a user opens it,
 and its figure files written to a temporary folder (``RAILMODEL_NOTEBOOK_OUT``).
@@ -27,14 +28,19 @@ CELL_TIMEOUT = 180
 
 
 @pytest.mark.parametrize("name", sorted(FIGURES))
-def test_notebook_is_stored_without_outputs(name):
-    """The repository keeps the notebooks small: no outputs, no execution counts (strip them before committing)."""
+def test_notebook_is_stored_with_its_figures(name):
+    """A user who opens a notebook sees its figures as stored: every code cell executed, in order, and the
+    figures it shows (``python docs/data/execute_notebooks.py`` stores them)."""
     nb = nbformat.read(DOCS / name, as_version=4)
     nbformat.validate(nb)
     code = [c for c in nb.cells if c.cell_type == "code"]
     assert code, f"{name} has no code cell"
-    dirty = [i for i, c in enumerate(nb.cells) if c.cell_type == "code" and (c.outputs or c.execution_count is not None)]
-    assert not dirty, f"docs/{name}: cells {dirty} hold outputs; clear them (Jupyter: Edit > Clear outputs of all cells)"
+    counts = [c.execution_count for c in code]
+    assert counts == list(range(1, len(code) + 1)), f"docs/{name}: not executed top to bottom ({counts}); run docs/data/execute_notebooks.py"
+    images = [o for c in code for o in c.outputs if "image/png" in o.get("data", {})]
+    assert len(images) == FIGURES[name], f"docs/{name} stores {len(images)} figures, expected {FIGURES[name]}"
+    errors = [o for c in code for o in c.outputs if o.get("output_type") == "error"]
+    assert not errors, f"docs/{name} stores an error output"
 
 
 @pytest.mark.parametrize("name", sorted(FIGURES))
