@@ -29,6 +29,12 @@ run: $(VENV)/.installed
 study: $(VENV)/.installed
 	$(BIN)/python scenarios/run_study.py --out out/study
 
+# The documentation site (method, validation, performance, the notebooks, the API reference) in docs/_build/html.
+.PHONY: docs
+docs: $(VENV)/.installed
+	$(BIN)/python -m sphinx -b html -W docs docs/_build/html
+	@echo "open docs/_build/html/index.html"
+
 # The notebooks of docs/ executed and stored with their figures (after a change that moves one).
 .PHONY: notebooks
 notebooks: $(VENV)/.installed

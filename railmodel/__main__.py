@@ -1,5 +1,8 @@
+"""``python -m railmodel``: the ``railmodel`` command."""
+
 import sys
 
 from railmodel.cli import main
 
-sys.exit(main())
+if __name__ == "__main__":
+    sys.exit(main())

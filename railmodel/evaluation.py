@@ -362,7 +362,7 @@ def prudhomme_limit(Q0, alpha=1.0):
     """Track-shift force limit of EN 14363 (Prud'homme), N.
 
     ``(SigmaY)_lim = alpha (10 kN + P0 / 3)`` with ``P0 = 2 Q0`` the static
-    wheelset load [4]_.
+    wheelset load (EN 14363, the module's references).
 
     Parameters
     ----------

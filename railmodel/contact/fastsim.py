@@ -38,7 +38,7 @@ then dx) with the rigid slip taken at the middle of each step:
     px' = px - h (xi - phi y) / L1
     py' = py - h (eta / L2 + phi x_mid / L3)
 
-and is then saturated at the parabolic traction bound at x_k,
+and is then saturated at the parabolic traction bound at x_k::
 
     |p| <= mu p_par(x, y),  p_par = 2 N / (pi a b) (1 - x**2/a**2 - y**2/b**2)
 

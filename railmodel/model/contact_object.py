@@ -147,7 +147,7 @@ def wheelset_generalized_force(law, params, table, k, pos, A, v, w_body, track, 
 
 @njit
 def projected_force(law, params, k, s, lat, vert, kap, cant, R, A, v, w_body, track, out, patches, work, kin):
-    """:func:`wheelset_generalized_force` at a known foot point (``s ... cant``, track rotation ``R``).
+    """:func:`wheelset_generalized_force` at a known foot point (``s`` to ``cant``, track rotation ``R``).
 
     The Jacobian reuses one projection for all perturbations that leave the
     wheelset centre where it is (rotations, velocities).

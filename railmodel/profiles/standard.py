@@ -94,13 +94,8 @@ def s1002(spacing=DEFAULT_SPACING):
     Only the nominal flange thickness e = 32.5 mm is generated; the thinner
     EN 13715 variants (e = 28 ... 31.5 mm) are not implemented. Section
     coefficients were checked against the Manchester benchmark S1002 file
-    (``MBench_S1002_v3.prw``, see ``tests/test_profiles.py``).
-
-    References
-    ----------
-    .. [1] EN 13715:2020, Railway applications - Wheelsets and bogies - Wheels
-       - Tread profile.
-    .. [2] UIC 510-2, Trailing stock: wheels and wheelsets.
+    (``MBench_S1002_v3.prw``, see ``tests/test_profiles.py``). References:
+    the module's [1]_ and [2]_.
     """
     b = _S1002_BOUNDS
     parts = []
@@ -187,10 +182,9 @@ def rail_60e1(spacing=DEFAULT_SPACING):
         symmetry, upright (not inclined: see
         :func:`railmodel.profiles.placement.incline`).
 
-    References
-    ----------
-    .. [1] EN 13674-1:2011, Railway applications - Track - Rail - Part 1,
-       profile 60E1 drawing.
+    Notes
+    -----
+    The profile 60E1 drawing of EN 13674-1 [3]_.
     """
     y, z, meta = _rail_head(10.228e-3, 26.0265e-3, -51e-3, spacing=spacing)
     return Profile(y, z, kind="rail", name="60E1",
@@ -217,10 +211,9 @@ def rail_54e1(spacing=DEFAULT_SPACING):
         ``kind="rail"``, origin on the top of the head on the axis of
         symmetry, upright.
 
-    References
-    ----------
-    .. [1] EN 13674-1:2011, Railway applications - Track - Rail - Part 1,
-       profile 54E1 drawing.
+    Notes
+    -----
+    The profile 54E1 drawing of EN 13674-1 [3]_.
     """
     y, z, meta = _rail_head(10.012e-3, 24.8635e-3, -49.4e-3, spacing=spacing)
     return Profile(y, z, kind="rail", name="54E1",

@@ -1,7 +1,7 @@
 """Track centre-line: segments of linear curvature and cant, exact geometry, projection.
 
-Axes and signs
---------------
+Axes and signs of the track frame
+---------------------------------
 Global frame: ``X``, ``Y`` horizontal, ``Z`` up (right-handed). The centre-line
 lies in the plane ``Z = 0`` (no vertical alignment) at top-of-rail level.
 
