@@ -248,7 +248,7 @@ def coupler_angles(
     and ``gamma_b = (1/L) int k (r_j - s) ds`` (their sum is ``2 gamma``),
     which makes (12) exact to first order in the angles for any curvature;
     it differs from the study where a curvature change lies between the two
-    pivots, e.g. at a turnout's curve start (see docs/quasistatic.md).
+    pivots, e.g. at a turnout's curve start (see docs/method.md section 5).
 
     Parameters
     ----------

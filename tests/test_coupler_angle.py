@@ -178,7 +178,7 @@ def test_governing_angle_through_turnout():
     geometry (method="exact"): the maximum lies where the curve starts at
     the wagon's front coupler pivot, u = B + D beyond the locomotive's rear
     pivot; analytic first-order value phi = ((u + A)(B + D) - u^2/2)/(R D)
-    (derivation in docs/quasistatic.md) = 7.69 deg, to 0.005 deg.
+    (derivation in docs/method.md section 6) = 7.69 deg, to 0.005 deg.
     """
     s = np.arange(-5.0, 260.0, 0.05)
     study = coupler_angles(TRAIN, COUPLERS, turnout, s)
@@ -238,7 +238,7 @@ def clothoid(s):
 def test_transition_curve_between_straight_and_curve():
     """Transition curve: angles between the straight and the full-curve values.
 
-    Analytic references (first order, identical vehicles; docs/quasistatic.md):
+    Analytic references (first order, identical vehicles; docs/method.md section 5):
     the mean of the two angles at a coupler, theta/2, rises monotonically from
     0 (straight) to L_v/(2R) = 2.75 deg (full curve) at every position; with
     the pair's four pivots inside the clothoid (k = k_m + c (s - m), m the

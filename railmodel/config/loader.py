@@ -14,7 +14,7 @@ from typing import Optional
 import yaml
 from pydantic import TypeAdapter, ValidationError
 
-from railmodel.config import schema
+import railmodel.config.schema as schema  # the module, not the package (no import cycle)
 from railmodel.errors import ConfigError, TrackError
 from railmodel.track import Alignment, Turnout, turnout_1_in_9
 

@@ -50,7 +50,8 @@ from numba import njit
 from tqdm import tqdm
 
 import railmodel
-from railmodel.contact import geometry, hertz
+import railmodel.contact.geometry as geometry  # the modules, not the package (no import cycle)
+import railmodel.contact.hertz as hertz
 from railmodel.contact.geometry import ContactGeometryError, place_pair, region_zones, rigid_contact, side_poses
 from railmodel.contact.hertz import hertz_constants
 from railmodel.files import atomic_path
