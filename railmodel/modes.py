@@ -7,7 +7,7 @@ Linearisation (documented choice)
     equilibrium (the preloaded nominal geometry). Exudyn's
     ``ComputeLinearizedSystem`` gives ``M`` and ``D``; the stiffness ``K`` is
     the central-difference tangent of Exudyn's ODE2 right-hand side
-    (:func:`tangent_stiffness`): the analytic connector Jacobian that
+    (:func:`railmodel.model.runner.tangent_stiffness`): the analytic connector Jacobian that
     ``ComputeLinearizedSystem`` uses leaves out the geometric stiffness of
     preloaded elements (the buffers and chain of a screw coupling pass a yaw
     stiffness through their preload). The nonlinear elements enter with their
@@ -32,12 +32,10 @@ Labels
 from dataclasses import asdict, dataclass
 
 import numpy as np
-import exudyn as exu
 import scipy.linalg
 
-from railmodel.model import exudyn_silent
 from railmodel.model.bodies import BOGIE, CARBODY, WHEELSET
-from railmodel.model.train import build_train
+from railmodel.model.runner import linearize
 
 #: modes below this frequency are rigid-body motions (wheel spin, rolling along), Hz
 RIGID_MODE_HZ = 0.05
@@ -67,66 +65,9 @@ class Mode:
         return asdict(self)
 
 
-class StraightTrack:
-    """Tangent track along global X: the frame the eigenmodes are computed on."""
-
-    def frame(self, s):
-        return np.array([s, 0.0, 0.0]), np.eye(3)
-
-    def curvature(self, s):
-        return 0.0
-
-    def cant(self, s):
-        return 0.0
-
-    def heading(self, s):
-        return 0.0
-
-
 def vehicle_role(vehicle):
     """``locomotive`` or ``wagon`` from the vehicle's name."""
     return "locomotive" if "locomotive" in vehicle.name.lower() else "wagon"
-
-
-def linearize(train_setup, speed=0.0):
-    """Build the train held on straight track and return ``M, K, D`` and the train model."""
-    sc = exu.SystemContainer()
-    mbs = sc.AddSystem()
-    train = build_train(mbs, train_setup, StraightTrack(), s_front=0.0, speed=speed, wheel_rail="springs")
-    mbs.Assemble()
-    M, _, D = mbs.ComputeLinearizedSystem()
-    return np.asarray(M), tangent_stiffness(mbs), np.asarray(D), train, (sc, mbs)
-
-
-def tangent_stiffness(mbs, step=1e-6):
-    """Tangent stiffness ``K = -d f / d q`` of an assembled system at its current coordinates.
-
-    Central differences of Exudyn's ODE2 right-hand side ``f`` (all forces
-    but inertia), ``2 n`` evaluations, coordinates perturbed by ``step``
-    (m or rad; rotation vectors additively, which is the Lie-group increment
-    at the zero rotation of the straight train at rest). The coordinates are
-    restored afterwards.
-    """
-    solver = exu.MainSolverStatic()
-    settings = exu.SimulationSettings()
-    settings.solution.file.write = False  # no solution/ folder in the user's working directory
-    with exudyn_silent():  # its banner would land in the --json output
-        solver.InitializeSolver(mbs, settings)
-    q0 = np.array(mbs.systemData.GetODE2Coordinates())
-    n = len(q0)
-
-    def rhs(q):
-        mbs.systemData.SetODE2Coordinates(q.tolist())
-        solver.ComputeODE2RHS(mbs)
-        return np.array(solver.GetSystemResidual())[:n]
-
-    K = np.empty((n, n))
-    for j in range(n):
-        e = np.zeros(n)
-        e[j] = step
-        K[:, j] = -(rhs(q0 + e) - rhs(q0 - e)) / (2.0 * step)
-    mbs.systemData.SetODE2Coordinates(q0.tolist())
-    return K
 
 
 def _body_coordinates(train):

@@ -15,7 +15,8 @@ from railmodel.errors import ConfigError
 from railmodel.model.couplers import free_lengths
 from railmodel.model.settling import apply_equilibrium, curving_equilibrium
 from railmodel.model.train import build_train
-from railmodel.modes import StraightTrack, tangent_stiffness, train_modes
+from railmodel.model.runner import StraightTrack, tangent_stiffness
+from railmodel.modes import train_modes
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "scenarios" / "curve_braking.yaml"

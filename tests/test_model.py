@@ -10,7 +10,7 @@ from railmodel.config import load_scenario
 from railmodel.config.loader import TrainSetup
 from railmodel.model import force_laws
 from railmodel.model.train import build_train
-from railmodel.modes import StraightTrack
+from railmodel.model.runner import StraightTrack
 
 SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "curve_braking.yaml"
 

@@ -6,7 +6,9 @@
   and watching for derailment (:class:`DerailmentMonitor`);
 - :func:`seat_on_rails`: the train lowered onto the rails by its wheels'
   static approach;
-- :func:`newton_counts`: Exudyn's Newton statistics of the last solve.
+- :func:`newton_counts`: Exudyn's Newton statistics of the last solve;
+- :func:`linearize` and :func:`tangent_stiffness`: the train's ``M``, ``K``,
+  ``D`` on straight track for the eigenmodes (:mod:`railmodel.modes`).
 
 The orchestration of a scenario's run (set-up, evaluation, summary) is
 :mod:`railmodel.simulation`'s; the steady-curving solve (:mod:`railmodel.curving`)
@@ -18,11 +20,13 @@ import time as _time
 from dataclasses import dataclass
 from typing import Optional
 
+import exudyn as exu
 import numpy as np
 
 from railmodel.model import exudyn_silent
 from railmodel.model.contact_object import KINEMATICS
 from railmodel.model.newton_jacobian import ContactNewtonJacobian
+from railmodel.model.train import build_train
 
 #: generalized-alpha spectral radius at infinity: damps the high-frequency contact modes
 SPECTRAL_RADIUS = 0.8
@@ -137,7 +141,6 @@ def wheel_rise(vertical, roll, wheel_radius, half_distance):
 
 def solver_settings(time_step, duration, spectral_radius=SPECTRAL_RADIUS):
     """Exudyn settings of the implicit generalized-alpha run (no files, no visualisation)."""
-    import exudyn as exu
 
     st = exu.SimulationSettings()
     ti = st.timeIntegration
@@ -232,7 +235,6 @@ def run_dynamic(mbs, contact, time_step, duration, output_rate, monitor, wheel_r
         ``structural_jacobian_updates`` (those of the updates that recomputed
         the suspension's part, :class:`ContactNewtonJacobian`; 0 without it).
     """
-    import exudyn as exu
 
     indices = contact.coordinate_indices(mbs)
     dt_out = 1.0 / output_rate
@@ -370,3 +372,62 @@ def seat_on_rails(mbs, model, contact, train_setup, gravity):
     contact.evaluate(start, zeros)
     return np.array(drops)
 
+
+# --- the eigenmode solve: the linearised train (railmodel.modes) ------------------------------------
+
+
+class StraightTrack:
+    """Tangent track along global X: the frame the eigenmodes are computed on."""
+
+    def frame(self, s):
+        return np.array([s, 0.0, 0.0]), np.eye(3)
+
+    def curvature(self, s):
+        return 0.0
+
+    def cant(self, s):
+        return 0.0
+
+    def heading(self, s):
+        return 0.0
+
+
+def linearize(train_setup, speed=0.0):
+    """Build the train held on straight track and return ``M, K, D`` and the train model."""
+    sc = exu.SystemContainer()
+    mbs = sc.AddSystem()
+    train = build_train(mbs, train_setup, StraightTrack(), s_front=0.0, speed=speed, wheel_rail="springs")
+    mbs.Assemble()
+    M, _, D = mbs.ComputeLinearizedSystem()
+    return np.asarray(M), tangent_stiffness(mbs), np.asarray(D), train, (sc, mbs)
+
+
+def tangent_stiffness(mbs, step=1e-6):
+    """Tangent stiffness ``K = -d f / d q`` of an assembled system at its current coordinates.
+
+    Central differences of Exudyn's ODE2 right-hand side ``f`` (all forces
+    but inertia), ``2 n`` evaluations, coordinates perturbed by ``step``
+    (m or rad; rotation vectors additively, which is the Lie-group increment
+    at the zero rotation of the straight train at rest). The coordinates are
+    restored afterwards.
+    """
+    solver = exu.MainSolverStatic()
+    settings = exu.SimulationSettings()
+    settings.solution.file.write = False  # no solution/ folder in the user's working directory
+    with exudyn_silent():  # its banner would land in the --json output
+        solver.InitializeSolver(mbs, settings)
+    q0 = np.array(mbs.systemData.GetODE2Coordinates())
+    n = len(q0)
+
+    def rhs(q):
+        mbs.systemData.SetODE2Coordinates(q.tolist())
+        solver.ComputeODE2RHS(mbs)
+        return np.array(solver.GetSystemResidual())[:n]
+
+    K = np.empty((n, n))
+    for j in range(n):
+        e = np.zeros(n)
+        e[j] = step
+        K[:, j] = -(rhs(q0 + e) - rhs(q0 - e)) / (2.0 * step)
+    mbs.systemData.SetODE2Coordinates(q0.tolist())
+    return K
