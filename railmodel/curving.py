@@ -538,18 +538,16 @@ def steady_curving(setup, radius=None, cant=None, progress=False):
     """
     import exudyn as exu
 
-    from railmodel.contact.wheelset import PATCH_FIELDS, contact_law
     from railmodel.config.schema import EffortStart
+    from railmodel.errors import SimulationError
     from railmodel.model import exudyn_silent
     from railmodel.model.bodies import NodeStates
     from railmodel.model.braking import BRAKE_SLIP_SPEED, EffortController
-    from railmodel.model.contact_object import WheelRailContact, wheel_sums
+    from railmodel.model.contact_object import wheel_sums
     from railmodel.model.couplers import read_couplers
-    from railmodel.model.settling import apply_equilibrium, curving_equilibrium
-    from railmodel.model.train import GRAVITY, build_train, vehicle_centres
-    from railmodel.errors import SimulationError
-    from railmodel.model.runner import DerailmentMonitor, run_dynamic, seat_on_rails
-    from railmodel.scenario import contact_setup, flange_height, first_flange_contact
+    from railmodel.model.runner import DerailmentMonitor, assemble_run, run_dynamic
+    from railmodel.model.train import GRAVITY, vehicle_centres
+    from railmodel.scenario import contact_setup, first_flange_contact, flange_height
 
     sc = setup.scenario
     sim = sc.simulation
@@ -575,22 +573,19 @@ def steady_curving(setup, radius=None, cant=None, progress=False):
     length = train_length + travel + 2 * ARC_MARGIN
     arc = _arc_track(curvature, cant, length, setup.track.config.gauge, alignment.cant_reference)
     s_front = ARC_MARGIN + train_length  # the relaxation run ends with the train a margin before the arc's end
-    mbs = exu.SystemContainer().AddSystem()
-    model = build_train(mbs, setup.train, arc, s_front=s_front, speed=sc.speed, wheel_rail="external",
-                        couplers=not entry)
     coupler_loads, position = [], None
     if entry:
         forces, angles, position = entry_coupler_loads(setup)
-        coupler_loads = _add_coupler_loads(mbs, model, setup.train.couplers, forces, angles)
+
+    def add_coupler_loads(mbs_, model_):
+        coupler_loads.extend(_add_coupler_loads(mbs_, model_, setup.train.couplers, forces, angles))
+
     try:
-        settled = curving_equilibrium(setup.train, arc, s_front, sc.speed, GRAVITY)
+        run = assemble_run(setup.train, arc, cs, s_front, sc.speed, couplers=not entry,
+                           before_contact=add_coupler_loads if entry else None)
     except SimulationError as err:
         raise CurvingError(f"{setup.file}: the start of the steady-curving solve: {err}") from err
-    apply_equilibrium(mbs, model, settled)
-    contact = WheelRailContact(mbs, model.wheelset_nodes, arc, contact_law, cs.params, fields=PATCH_FIELDS,
-                               n_patches=cs.table.zones.shape[3])
-    seat_on_rails(mbs, model, contact, setup.train, GRAVITY)
-    mbs.Assemble()
+    mbs, model, contact = run.mbs, run.model, run.contact
     # the effort builds up over the scenario's ramp from the start of the relaxation, with the friction brake's
     # and the wheel-slide protection's laws of the dynamic run
     start = EffortStart(trigger="time", time=0.0, ramp_time=sim.effort_start.ramp_time)

@@ -49,7 +49,7 @@ from railmodel.errors import SimulationError
 from railmodel.files import atomic_path, write_text
 from railmodel.contact.fields import INTERFACE as PATCH_OUTPUTS  # per-patch quantities of the Dataset
 from railmodel.contact.fields import MEANINGS, UNITS
-from railmodel.model.runner import Derailment, DerailmentMonitor, run_dynamic, seat_on_rails
+from railmodel.model.runner import Derailment, DerailmentMonitor, assemble_run, run_dynamic
 from railmodel.scenario import contact_setup, flange_height, first_flange_contact
 
 #: patch slots of a wheel in the outputs: the contact tables' regions of the wheel profile
@@ -179,17 +179,12 @@ def simulate(setup, duration=None, progress=False, jacobian=True, curving=True):
     -------
     RunResult
     """
-    import exudyn as exu
-
-    from railmodel.contact.wheelset import PATCH_FIELDS, contact_law
     from railmodel.model.bodies import NodeStates
     from railmodel.model.braking import EffortController
-    from railmodel.model.contact_object import WheelRailContact
     from railmodel.model.couplers import connector_forces
     from railmodel.scenario import assess_scenario
-    from railmodel.model.settling import apply_equilibrium, curving_equilibrium
-    from railmodel.model.track_section import SECTION_COORDINATES, add_track_sections
-    from railmodel.model.train import GRAVITY, build_train
+    from railmodel.model.track_section import SECTION_COORDINATES
+    from railmodel.model.train import GRAVITY
 
     wall0 = _time.perf_counter()
     sc = setup.scenario
@@ -204,21 +199,9 @@ def simulate(setup, duration=None, progress=False, jacobian=True, curving=True):
         raise SimulationError(f"contact table covers +-{cs.table.shift[-1] * 1e3:.1f} mm, less than the lateral "
                               f"derailment limit {lateral_limit * 1e3:.1f} mm: lower simulation.derailment.lateral_margin")
     alignment = setup.track.alignment
-    system = exu.SystemContainer()
-    mbs = system.AddSystem()
-    model = build_train(mbs, setup.train, alignment, s_front=sim.start_position, speed=sc.speed,
-                        wheel_rail="external")
-    # start in the quasi-static curving equilibrium of the suspension (railmodel.model.settling)
-    apply_equilibrium(mbs, model, curving_equilibrium(setup.train, alignment, sim.start_position, sc.speed, GRAVITY))
-    sections = None
-    if sim.track_model == "co_running":
-        axle_loads = [setup.train.vehicles[v].mass * GRAVITY / 4.0 for v in model.wheelset_index[:, 0]]
-        sections = add_track_sections(mbs, axle_loads, setup.track.config.support)
-    contact = WheelRailContact(mbs, model.wheelset_nodes, alignment, contact_law, cs.params, jacobian=jacobian,
-                               fields=PATCH_FIELDS, n_patches=cs.table.zones.shape[3],
-                               track_nodes=None if sections is None else sections.nodes)
-    seat_on_rails(mbs, model, contact, setup.train, GRAVITY)
-    mbs.Assemble()
+    run = assemble_run(setup.train, alignment, cs, sim.start_position, sc.speed, jacobian=jacobian,
+                       track_support=setup.track.config.support if sim.track_model == "co_running" else None)
+    mbs, model, contact, sections = run.mbs, run.model, run.contact, run.sections
 
     start = sim.effort_start
     if start.trigger == "position" and start.vehicle >= len(model.vehicles):

@@ -139,12 +139,12 @@ def tangent_track(length, folder):
 def perturbed_run(setup, cs, speed, shift, duration):
     """One coasting run of the scenario's train at ``speed`` m/s, every wheelset started ``shift`` m to the left.
 
-    Assembled from the runner's parts as :func:`railmodel.simulation.simulate`
-    does (build_train, WheelRailContact, seat_on_rails), which itself takes no
-    initial disturbance; the shift is applied as in the tests
-    (tests/test_dynamics.py, ``wagon_system``): each wheelset moved in its
+    Assembled by :func:`railmodel.model.runner.assemble_run` as
+    :func:`railmodel.simulation.simulate` assembles its runs, without the
+    curving equilibrium and with the initial disturbance
+    (:func:`railmodel.model.runner.shift_wheelsets`: each wheelset moved in its
     track frame with the contact table's rigid-contact roll and axle rise at
-    that shift.
+    that shift).
 
     Parameters
     ----------
@@ -161,36 +161,15 @@ def perturbed_run(setup, cs, speed, shift, duration):
     wall : float
         Wall time of the run, s.
     """
-    import exudyn as exu
-    from scipy.spatial.transform import Rotation
-
-    from railmodel.contact.tables import interpolate_table
-    from railmodel.contact.wheelset import PATCH_FIELDS, contact_law
-    from railmodel.model.contact_object import WheelRailContact
-    from railmodel.model.train import build_train
-    from railmodel.model.runner import DerailmentMonitor, run_dynamic, seat_on_rails
-    from railmodel.scenario import flange_height, first_flange_contact
+    from railmodel.model.runner import DerailmentMonitor, assemble_run, run_dynamic
+    from railmodel.scenario import first_flange_contact, flange_height
     from railmodel.simulation import WheelLabels, outputs_dataset
 
     wall0 = time.perf_counter()
     sim = setup.scenario.simulation
-    alignment = setup.track.alignment
-    mbs = exu.SystemContainer().AddSystem()
-    model = build_train(mbs, setup.train, alignment, s_front=START_POSITION, speed=speed, wheel_rail="external")
-    roll_table, height_table, _ = interpolate_table(cs.table, np.array([shift, 0.0]))
-    roll, rise = float(roll_table[0]), float(height_table[0] - height_table[1])
-    stations = [v.s_centre + v.layout.wheelset(axle).x for v in model.vehicles for axle in range(4)]
-    for node, s in zip(model.wheelset_nodes, stations):
-        _, rot = alignment.frame(s)
-        ref = np.array(mbs.GetNodeParameter(node, "referenceCoordinates"), dtype=float)
-        init = np.array(mbs.GetNodeParameter(node, "initialCoordinates"), dtype=float)
-        init[:3] += rot @ np.array([0.0, shift, rise])
-        rolled = Rotation.from_rotvec(ref[3:]) * Rotation.from_rotvec([roll, 0.0, 0.0])
-        init[3:] = rolled.as_rotvec() - ref[3:]
-        mbs.SetNodeParameter(node, "initialCoordinates", list(init))
-    contact = WheelRailContact(mbs, model.wheelset_nodes, alignment, contact_law, cs.params, fields=PATCH_FIELDS)
-    seat_on_rails(mbs, model, contact, setup.train, GRAVITY)
-    mbs.Assemble()
+    run = assemble_run(setup.train, setup.track.alignment, cs, START_POSITION, speed, settle=False,
+                       wheelset_shift=shift, jacobian=True)
+    mbs, model, contact = run.mbs, run.model, run.contact
     monitor = DerailmentMonitor(first_flange_contact(cs.table) + sim.derailment.lateral_margin,
                                 flange_height(cs.wheel_profile), sim.derailment.lift_off_time)
     rec, derailment, _ = run_dynamic(mbs, contact, sim.time_step, duration, OUTPUT_RATE, monitor, cs.wheel_radius,

@@ -21,9 +21,9 @@ from railmodel.contact.wheelset import PATCH_FIELDS, contact_law
 from railmodel.model.bodies import add_rigid_body
 from railmodel.model.contact_object import WheelRailContact
 from railmodel.model.newton_jacobian import ContactNewtonJacobian
-from railmodel.model.track_section import SECTION_COORDINATES, add_track_sections
-from railmodel.model.train import GRAVITY, build_train
-from railmodel.model.runner import DerailmentMonitor, run_dynamic, seat_on_rails, solver_settings
+from railmodel.model.track_section import SECTION_COORDINATES
+from railmodel.model.train import GRAVITY
+from railmodel.model.runner import DerailmentMonitor, assemble_run, run_dynamic, solver_settings
 from railmodel.scenario import contact_setup, flange_height, first_flange_contact
 from railmodel.simulation import WheelLabels, outputs_dataset
 from railmodel.track import Alignment
@@ -46,10 +46,10 @@ def table_pose(cs, lateral):
 def wagon_system(setup, cs, s_front, wheelset_shift=0.0, track_support=None):
     """One wagon with the contact object, seated on the rails, wheelsets optionally shifted laterally.
 
-    Assembled from the runner's parts as :func:`railmodel.simulation.simulate`
-    does (build_train, WheelRailContact, seat_on_rails), which itself takes no
-    initial disturbance and starts a curved run in the curving equilibrium
-    (railmodel.model.settling); this helper starts without it.
+    Assembled by the runner's :func:`railmodel.model.runner.assemble_run`, as
+    :func:`railmodel.simulation.simulate` assembles its runs, but without the
+    curving equilibrium (railmodel.model.settling) that simulate starts a
+    curved run in, and with the initial disturbance that simulate does not take.
 
     The shift moves every wheelset ``wheelset_shift`` m to the left in its
     track frame, with the rigid-contact roll and height of the contact table
@@ -59,29 +59,9 @@ def wagon_system(setup, cs, s_front, wheelset_shift=0.0, track_support=None):
     on a co-running track section (:mod:`railmodel.model.track_section`).
     Returns ``(mbs, model, contact)``, assembled.
     """
-    alignment = setup.track.alignment
-    mbs = exu.SystemContainer().AddSystem()
-    model = build_train(mbs, setup.train, alignment, s_front=s_front, speed=setup.scenario.speed,
-                        wheel_rail="external")
-    if wheelset_shift:
-        roll, height = table_pose(cs, wheelset_shift)
-        for node, (vm, axle) in zip(model.wheelset_nodes, [(v, a) for v in model.vehicles for a in range(4)]):
-            s = vm.s_centre + vm.layout.wheelset(axle).x
-            _, rot = alignment.frame(s)
-            ref = np.array(mbs.GetNodeParameter(node, "referenceCoordinates"), dtype=float)
-            init = np.array(mbs.GetNodeParameter(node, "initialCoordinates"), dtype=float)
-            init[:3] += rot @ np.array([0.0, wheelset_shift, height])
-            rolled = Rotation.from_rotvec(ref[3:]) * Rotation.from_rotvec(roll * np.array([1.0, 0.0, 0.0]))
-            init[3:] = rolled.as_rotvec() - ref[3:]
-            mbs.SetNodeParameter(node, "initialCoordinates", list(init))
-    sections = None
-    if track_support is not None:
-        sections = add_track_sections(mbs, [setup.train.vehicles[0].mass * GRAVITY / 4.0] * 4, track_support).nodes
-    wr = WheelRailContact(mbs, model.wheelset_nodes, alignment, contact_law, cs.params, fields=PATCH_FIELDS,
-                          track_nodes=sections)
-    seat_on_rails(mbs, model, wr, setup.train, GRAVITY)
-    mbs.Assemble()
-    return mbs, model, wr
+    run = assemble_run(setup.train, setup.track.alignment, cs, s_front, setup.scenario.speed, settle=False,
+                       wheelset_shift=wheelset_shift, track_support=track_support)
+    return run.mbs, run.model, run.contact
 
 
 def run_wagon(setup, cs, s_front, duration, output_rate, wheelset_shift=0.0, reuse_structural_jacobian=True,

@@ -10,15 +10,13 @@ import exudyn as exu
 import numpy as np
 import pytest
 
-from railmodel.contact.wheelset import PATCH_FIELDS, contact_law
 from railmodel.model.bodies import BOGIE, CARBODY
-from railmodel.model.contact_object import WheelRailContact
 from railmodel.model import settling
 from railmodel.model.settling import apply_equilibrium, curving_equilibrium
 from railmodel.model.train import GRAVITY, build_train
 from railmodel.scenario import assess_scenario
 from railmodel.errors import SimulationError
-from railmodel.model.runner import DerailmentMonitor, run_dynamic, seat_on_rails
+from railmodel.model.runner import DerailmentMonitor, assemble_run, run_dynamic
 from railmodel.scenario import contact_setup, flange_height, first_flange_contact
 from railmodel.simulation import simulate
 
@@ -42,10 +40,8 @@ def carbody_lateral_run(setup, s_front, duration, settle):
     cs = contact_setup(setup, shift_max=0.025)
     sim = setup.scenario.simulation
     alignment = setup.track.alignment
-    mbs, model = build(setup, s_front, setup.scenario.speed, settle)
-    wr = WheelRailContact(mbs, model.wheelset_nodes, alignment, contact_law, cs.params, fields=PATCH_FIELDS)
-    seat_on_rails(mbs, model, wr, setup.train, GRAVITY)
-    mbs.Assemble()
+    run = assemble_run(setup.train, alignment, cs, s_front, setup.scenario.speed, settle=settle)
+    mbs, model, wr = run.mbs, run.model, run.contact
     node = model.vehicles[0].carbody_node
     s_car = np.array([model.vehicles[0].s_centre])
 
