@@ -207,8 +207,7 @@ def contact_setup(setup, shift_max=0.03, plain_rails=False):
     track = setup.track.config
     wheel = load_profile(ws.wheel_profile, kind="wheel")
     rail = load_profile(_track_file_path(setup, track.rail_profile), kind="rail")
-    inclination = 1.0 / track.rail_inclination if track.rail_inclination > 0 else 0.0
-    common = dict(inclination=inclination, gauge=track.gauge, flange_back=ws.flange_back_distance,
+    common = dict(inclination=track.rail_inclination, gauge=track.gauge, flange_back=ws.flange_back_distance,
                   wheel_radius=ws.nominal_wheel_radius)
     material = ContactMaterial(friction=setup.scenario.wheel_rail_friction,
                                damping=setup.scenario.simulation.contact_damping)

@@ -220,7 +220,7 @@ def test_cli_contact_json(capsys):
     the rail down with exactly its load, Fz = -load (rel. 1e-9), shared between
     the vertical components of the normal forces and of the lateral creep
     forces: sum(N cos(gamma)) = load + sum(Fy sign sin(gamma))."""
-    out = _run_cli(["--wheel", "S1002", "--rail", "60E1", "--inclination", "40", "--gauge", "1.435",
+    out = _run_cli(["--wheel", "S1002", "--rail", "60E1", "--inclination", "0.025", "--gauge", "1.435",
                     "--flange-back", "1.360", "--wheel-radius", "0.46", "--y", "0.006",
                     "--yaw", "0.0144", "--speed", "2.0", "--load", "10000", "--friction", "0.3",
                     "--json"], capsys)

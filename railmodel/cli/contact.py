@@ -42,8 +42,8 @@ def register(subparsers):
     )
     p.add_argument("--wheel", default="S1002", help="wheel profile name or file (default S1002)")
     p.add_argument("--rail", default="60E1", help="rail profile name or file (default 60E1)")
-    p.add_argument("--inclination", type=float, default=40.0,
-                   help="rail inclination 1:N, give N (default 40; 0 = upright)")
+    p.add_argument("--inclination", type=float, default=0.025,
+                   help="rail inclination as a slope, as in the track files (default 0.025 = 1:40; 0 = upright)")
     p.add_argument("--gauge", type=float, default=1.435, help="track gauge 14 mm below top of rail, m")
     p.add_argument("--flange-back", type=float, default=1.360, help="flange-back distance, m")
     p.add_argument("--wheel-radius", type=float, default=0.46, help="nominal rolling radius r0, m")
@@ -64,8 +64,9 @@ def run(args):
     from railmodel.contact.wheelset import ContactMaterial, evaluate_wheelset
     from railmodel.profiles import load_profile
 
-    if args.inclination < 0 or not math.isfinite(args.inclination):
-        raise RailmodelError(f"--inclination = {args.inclination!r}: expected N >= 0 of a 1:N inclination")
+    if not 0.0 <= args.inclination < 0.2:  # also refuses NaN
+        raise RailmodelError(f"--inclination = {args.inclination!r}: expected a slope in [0, 0.2) "
+                             "(0.025 for 1:40, 0 for upright rails)")
     _positive("gauge", args.gauge, 1.0, 2.0)
     _positive("flange-back", args.flange_back, 0.9, args.gauge)
     _positive("wheel-radius", args.wheel_radius, 0.2, 0.8)

@@ -18,7 +18,7 @@ lateral axis is parallel to Y on both sides.
 
 Placement of the profiles (EN 13848-1 / EN 13715 definitions)
 -------------------------------------------------------------
-- rail: turned by ``atan(1/inclination)`` about its origin so that its head
+- rail: turned by ``atan(inclination)`` about its origin so that its head
   faces the track centre, then shifted laterally so that its gauge point (the
   innermost point of the head ``gauge_depth`` = 14 mm below the top of the
   inclined rail) lies at ``Y = gauge / 2``;
@@ -135,7 +135,8 @@ class WheelRailPair:
         Profile of the right rail in its own (mirrored) frame, when it differs
         from the left one (turnouts); default: the same as ``rail``.
     inclination : float
-        Rail inclination 1:``inclination`` (40 for 1:40); ``0`` for upright rails.
+        Rail inclination as a slope, the tangent of its angle (0.025 for 1:40),
+        as the track files give it; ``0`` for upright rails.
     gauge : float
         Track gauge, m, between the gauge points ``gauge_depth`` below the top of rail.
     gauge_depth : float
@@ -165,7 +166,7 @@ class WheelRailPair:
     wheel: object
     rail: object
     rail_right: object = None
-    inclination: float = 40.0
+    inclination: float = 0.025
     gauge: float = 1.435
     gauge_depth: float = 0.014
     flange_back: float = 1.360
@@ -232,8 +233,8 @@ class PlacedSide:
 
 def _place_rail(pair, rail_profile, wheel):
     """Incline one rail and put its gauge point at ``Y = gauge / 2``."""
-    alpha = np.arctan(1.0 / pair.inclination) if pair.inclination > 0 else 0.0
-    inclined = incline(rail_profile, np.tan(alpha))
+    alpha = np.arctan(pair.inclination)
+    inclined = incline(rail_profile, pair.inclination)
     rail = SmoothProfile(inclined, pair.smoothing)
     step = pair.grid_step / 4
     Yr = np.arange(rail.ymin, rail.ymax, step)

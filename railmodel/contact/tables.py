@@ -266,7 +266,7 @@ def build_contact_table(pairs, stations=None, shift_max=0.015, shift_step=1e-4,
     p0 = pairs[0]
     description = (
         f"wheel {p0.wheel.name} on rails {', '.join(sorted({p.rail.name for p in pairs}))}, "
-        f"1:{p0.inclination:g}, gauge {p0.gauge * 1e3:.1f} mm, flange back "
+        f"{f'1:{1 / p0.inclination:g}' if p0.inclination > 0 else 'upright'}, gauge {p0.gauge * 1e3:.1f} mm, flange back "
         f"{p0.flange_back * 1e3:.1f} mm, r0 {p0.wheel_radius * 1e3:.1f} mm"
     )
     table = ContactTable(shift, stations, roll, height, zones, p0.wheel_radius, float(E_star), description)
