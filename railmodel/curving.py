@@ -545,7 +545,8 @@ def steady_curving(setup, radius=None, cant=None, progress=False):
     from railmodel.model.braking import BRAKE_SLIP_SPEED, EffortController
     from railmodel.model.contact_object import wheel_sums
     from railmodel.model.couplers import read_couplers
-    from railmodel.model.runner import DerailmentMonitor, assemble_run, run_dynamic
+    from railmodel.model.assembly import assemble_run
+    from railmodel.model.runner import DerailmentMonitor, run_dynamic
     from railmodel.model.train import GRAVITY, vehicle_centres
     from railmodel.scenario import contact_setup, first_flange_contact, flange_height
 

@@ -49,7 +49,8 @@ from railmodel.errors import SimulationError
 from railmodel.files import atomic_path, write_text
 from railmodel.contact.fields import INTERFACE as PATCH_OUTPUTS  # per-patch quantities of the Dataset
 from railmodel.contact.fields import MEANINGS, UNITS
-from railmodel.model.runner import Derailment, DerailmentMonitor, assemble_run, run_dynamic
+from railmodel.model.assembly import assemble_run
+from railmodel.model.runner import Derailment, DerailmentMonitor, run_dynamic
 from railmodel.scenario import contact_setup, flange_height, first_flange_contact
 
 #: patch slots of a wheel in the outputs: the contact tables' regions of the wheel profile

@@ -139,10 +139,10 @@ def tangent_track(length, folder):
 def perturbed_run(setup, cs, speed, shift, duration):
     """One coasting run of the scenario's train at ``speed`` m/s, every wheelset started ``shift`` m to the left.
 
-    Assembled by :func:`railmodel.model.runner.assemble_run` as
+    Assembled by :func:`railmodel.model.assembly.assemble_run` as
     :func:`railmodel.simulation.simulate` assembles its runs, without the
     curving equilibrium and with the initial disturbance
-    (:func:`railmodel.model.runner.shift_wheelsets`: each wheelset moved in its
+    (:func:`railmodel.model.assembly.shift_wheelsets`: each wheelset moved in its
     track frame with the contact table's rigid-contact roll and axle rise at
     that shift).
 
@@ -161,7 +161,8 @@ def perturbed_run(setup, cs, speed, shift, duration):
     wall : float
         Wall time of the run, s.
     """
-    from railmodel.model.runner import DerailmentMonitor, assemble_run, run_dynamic
+    from railmodel.model.assembly import assemble_run
+    from railmodel.model.runner import DerailmentMonitor, run_dynamic
     from railmodel.scenario import first_flange_contact, flange_height
     from railmodel.simulation import WheelLabels, outputs_dataset
 

@@ -23,7 +23,8 @@ from railmodel.model.contact_object import WheelRailContact
 from railmodel.model.newton_jacobian import ContactNewtonJacobian
 from railmodel.model.track_section import SECTION_COORDINATES
 from railmodel.model.train import GRAVITY
-from railmodel.model.runner import DerailmentMonitor, assemble_run, run_dynamic, solver_settings
+from railmodel.model.assembly import assemble_run
+from railmodel.model.runner import DerailmentMonitor, run_dynamic, solver_settings
 from railmodel.scenario import contact_setup, flange_height, first_flange_contact
 from railmodel.simulation import WheelLabels, outputs_dataset
 from railmodel.track import Alignment
@@ -46,7 +47,7 @@ def table_pose(cs, lateral):
 def wagon_system(setup, cs, s_front, wheelset_shift=0.0, track_support=None):
     """One wagon with the contact object, seated on the rails, wheelsets optionally shifted laterally.
 
-    Assembled by the runner's :func:`railmodel.model.runner.assemble_run`, as
+    Assembled by the runner's :func:`railmodel.model.assembly.assemble_run`, as
     :func:`railmodel.simulation.simulate` assembles its runs, but without the
     curving equilibrium (railmodel.model.settling) that simulate starts a
     curved run in, and with the initial disturbance that simulate does not take.

@@ -16,7 +16,8 @@ from railmodel.model.settling import apply_equilibrium, curving_equilibrium
 from railmodel.model.train import GRAVITY, build_train
 from railmodel.scenario import assess_scenario
 from railmodel.errors import SimulationError
-from railmodel.model.runner import DerailmentMonitor, assemble_run, run_dynamic
+from railmodel.model.assembly import assemble_run
+from railmodel.model.runner import DerailmentMonitor, run_dynamic
 from railmodel.scenario import contact_setup, flange_height, first_flange_contact
 from railmodel.simulation import simulate
 

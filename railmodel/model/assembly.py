@@ -1,0 +1,118 @@
+"""The run assembly: one for ``simulate``, the steady-curving solve, the checks and the scripts.
+
+:func:`assemble_run` puts a train on its track, ready for the runner
+(:mod:`railmodel.model.runner`): built (:func:`railmodel.model.train.build_train`),
+in the quasi-static curving equilibrium of its suspension
+(:mod:`railmodel.model.settling`), on its co-running track sections
+(:mod:`railmodel.model.track_section`), with the contact object over its
+wheelsets (:class:`railmodel.model.contact_object.WheelRailContact`) and
+seated on the rails (:func:`railmodel.model.runner.seat_on_rails`).
+"""
+
+from dataclasses import dataclass
+
+import exudyn as exu
+import numpy as np
+
+from railmodel.model.runner import seat_on_rails
+from railmodel.model.train import build_train
+
+
+@dataclass
+class RunModel:
+    """An assembled train with its wheel-rail contact (:func:`assemble_run`)."""
+
+    system: object  # exudyn.SystemContainer, kept alive with the model
+    mbs: object  # exudyn.MainSystem, assembled
+    model: object  # railmodel.model.train.TrainModel
+    contact: object  # railmodel.model.contact_object.WheelRailContact
+    sections: object = None  # railmodel.model.track_section.TrackSections, or None on a rigid track
+
+
+def shift_wheelsets(mbs, model, alignment, table, shift):
+    """Start every wheelset ``shift`` m to the left in its track frame, on both rails.
+
+    With the contact table's rigid-contact roll and axle rise at that shift;
+    bogie frames and carbodies stay where they are, so the primary lateral
+    springs start deflected (the initial disturbance of the stability and
+    kinematic checks).
+    """
+    from scipy.spatial.transform import Rotation
+
+    from railmodel.contact.tables import interpolate_table
+
+    roll_table, height_table, _ = interpolate_table(table, np.array([shift, 0.0]))
+    roll, rise = float(roll_table[0]), float(height_table[0] - height_table[1])
+    stations = [v.s_centre + v.layout.wheelset(axle).x for v in model.vehicles for axle in range(4)]
+    for node, s in zip(model.wheelset_nodes, stations):
+        _, rot = alignment.frame(s)
+        ref = np.array(mbs.GetNodeParameter(node, "referenceCoordinates"), dtype=float)
+        init = np.array(mbs.GetNodeParameter(node, "initialCoordinates"), dtype=float)
+        init[:3] += rot @ np.array([0.0, shift, rise])
+        rolled = Rotation.from_rotvec(ref[3:]) * Rotation.from_rotvec([roll, 0.0, 0.0])
+        init[3:] = rolled.as_rotvec() - ref[3:]
+        mbs.SetNodeParameter(node, "initialCoordinates", list(init))
+
+
+def assemble_run(train_setup, alignment, cs, s_front, speed, *, settle=True, track_support=None, wheelset_shift=0.0,
+                 jacobian=True, couplers=True, before_contact=None, gravity=None):
+    """The train of a run, assembled: built, settled, on its track sections, with its contact object, seated.
+
+    Parameters
+    ----------
+    train_setup : railmodel.config.loader.TrainSetup
+    alignment : railmodel.track.Alignment
+    cs : railmodel.scenario.ContactSetup
+        The contact table and law.
+    s_front, speed : float
+        Station of the first vehicle's front bogie pivot (m) and the speed (m/s).
+    settle : bool
+        Start in the quasi-static curving equilibrium of the suspension
+        (:mod:`railmodel.model.settling`), as ``simulate`` does.
+    track_support : schema.TrackSupport, optional
+        A co-running track section under each wheelset (its static deflection
+        under its axle load); None: a rigid track.
+    wheelset_shift : float
+        :func:`shift_wheelsets` by this much (m), 0 for none.
+    jacobian : bool
+        The contact object supplies its block Jacobian.
+    couplers : bool
+        ``build_train``'s couplers (False: the caller applies coupler forces).
+    before_contact : callable, optional
+        ``f(mbs, model)`` called after the train is built, before the settling
+        (e.g. loads of the caller's).
+    gravity : float, optional
+        m/s^2, default standard gravity.
+
+    Returns
+    -------
+    RunModel
+    """
+    from railmodel.contact.fields import PATCH_FIELDS
+    from railmodel.contact.wheelset import contact_law
+    from railmodel.model.contact_object import WheelRailContact
+    from railmodel.model.settling import apply_equilibrium, curving_equilibrium
+    from railmodel.model.track_section import add_track_sections
+    from railmodel.model.train import GRAVITY
+
+    gravity = GRAVITY if gravity is None else gravity
+    system = exu.SystemContainer()
+    mbs = system.AddSystem()
+    model = build_train(mbs, train_setup, alignment, s_front=s_front, speed=speed, wheel_rail="external",
+                        gravity=gravity, couplers=couplers)
+    if before_contact is not None:
+        before_contact(mbs, model)
+    if settle:
+        apply_equilibrium(mbs, model, curving_equilibrium(train_setup, alignment, s_front, speed, gravity))
+    if wheelset_shift:
+        shift_wheelsets(mbs, model, alignment, cs.table, wheelset_shift)
+    sections = None
+    if track_support is not None:
+        axle_loads = [train_setup.vehicles[v].mass * gravity / 4.0 for v in model.wheelset_index[:, 0]]
+        sections = add_track_sections(mbs, axle_loads, track_support)
+    contact = WheelRailContact(mbs, model.wheelset_nodes, alignment, contact_law, cs.params, jacobian=jacobian,
+                               fields=PATCH_FIELDS, n_patches=cs.table.zones.shape[3],
+                               track_nodes=None if sections is None else sections.nodes)
+    seat_on_rails(mbs, model, contact, train_setup, gravity)
+    mbs.Assemble()
+    return RunModel(system, mbs, model, contact, sections)
