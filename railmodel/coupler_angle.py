@@ -62,6 +62,13 @@ class QuasiStaticVehicle:
     contact_distance : float
         Lateral distance ``l`` between the wheel-rail contact points of a
         wheelset, m (about 1.5 m for standard gauge).
+    mass_centre_height : float, optional
+        Height of the vehicle's centre of mass above the rail top (its bodies'
+        mass-weighted heights), m: the pitch load transfer of the quasi-static
+        wheel unloading; 0 leaves the pitch transfer of the inertia out.
+    coupler_height_front, coupler_height_rear : float, optional
+        Height of the coupler line at each end above the rail top, m (the
+        pitch and roll moments of the coupler forces); 0 leaves them out.
     """
 
     mass: float
@@ -70,6 +77,9 @@ class QuasiStaticVehicle:
     B_rear: float
     cg_height: float
     contact_distance: float
+    mass_centre_height: float = 0.0
+    coupler_height_front: float = 0.0
+    coupler_height_rear: float = 0.0
 
     def __post_init__(self):
         for name in ("mass", "A", "contact_distance"):

@@ -235,6 +235,86 @@ def wheel_vertical_load(mass, speed, curvature, cant, cg_height, contact_distanc
     return static + np.asarray(side) * transfer
 
 
+def pitch_load_transfer(mass, acceleration, coupler_front, coupler_rear, coupler_height_front, coupler_height_rear,
+                        mass_centre_height, A):
+    """Vertical load a vehicle's longitudinal forces move from its rear bogie to its front one, N.
+
+    Moments about the rail-level point midway between the bogie pivots of the
+    forces along the track, each at its height: the front coupler's tension
+    ``N_f`` pulls the vehicle forward at ``h_f``, the rear one's ``N_r``
+    backwards at ``h_r``, the d'Alembert force ``-m a`` acts at the centre of
+    mass ``h_g``, the wheels' braking or traction forces at the rail (no
+    moment)::
+
+        dP = (N_f h_f - N_r h_r - m a h_g) / (2 A)
+
+    For an unbraked vehicle (``N_f - N_r = m a``) between couplers at one
+    height ``h_c`` this is ``m a (h_c - h_g) / (2 A)``: braking (``a < 0``)
+    loads the front bogie when the couplers lie below the centre of mass.
+
+    Parameters
+    ----------
+    mass : float
+        kg.
+    acceleration : array_like
+        The train's acceleration along the track, m/s^2 (negative braking).
+    coupler_front, coupler_rear : array_like
+        Coupler forces at the front and rear end, N, tension positive (0 at a
+        free end).
+    coupler_height_front, coupler_height_rear, mass_centre_height : float
+        m above the rail top.
+    A : float
+        Half the bogie pivot distance, m.
+
+    Returns
+    -------
+    ndarray
+        ``dP``, N (the front bogie carries ``+dP`` more, the rear ``-dP``).
+    """
+    return (np.asarray(coupler_front, float) * coupler_height_front - np.asarray(coupler_rear, float)
+            * coupler_height_rear - mass * np.asarray(acceleration, float) * mass_centre_height) / (2.0 * A)
+
+
+def wheel_unloading(mass, speed, curvature, cant, cg_height, contact_distance, coupler_lateral, coupler_height,
+                    pitch_transfer, front):
+    """Quasi-static unloading ``Delta Q / Q0`` of the lighter wheel of a bogie's wheelsets.
+
+    ``Q0 = m g / 8``. The wheels' loads move across the track by the roll
+    moments of eq. (5)'s lateral load at ``h`` and of the bogie's share of
+    the lateral coupler force, ``N sin(phi) / 2`` per wheelset at the coupler
+    height ``h_c`` (which eq. (5) leaves out), and along the vehicle by the
+    pitch transfer (:func:`pitch_load_transfer`, a quarter per wheel)::
+
+        dQ_roll = m/4 (-(V^2 k + g sin c)) h / l + (N sin(phi) / 2) h_c / l
+        Delta Q / Q0 = (|dQ_roll| -+ dP / 4) / Q0   (- front bogie, + rear)
+
+    Parameters
+    ----------
+    mass, speed, curvature, cant, cg_height, contact_distance
+        As in :func:`wheel_vertical_load`.
+    coupler_lateral : array_like
+        ``N sin(phi)`` at the bogie's vehicle end, N, positive left (0 at a free end).
+    coupler_height : float
+        m above the rail top.
+    pitch_transfer : array_like
+        ``dP`` of the vehicle, N.
+    front : bool
+        The vehicle's front bogie (else its rear one).
+
+    Returns
+    -------
+    unloading : ndarray
+        ``Delta Q / Q0``, -.
+    side : ndarray
+        ``+1`` when the left wheel is the lighter one, ``-1`` the right.
+    """
+    roll = (_lateral_load(mass, speed, curvature, cant) * np.asarray(cg_height)
+            + 0.5 * np.asarray(coupler_lateral, float) * coupler_height) / np.asarray(contact_distance)
+    pitch = (1.0 if front else -1.0) * np.asarray(pitch_transfer, float) / 4.0
+    static = mass * GRAVITY / 8.0
+    return (np.abs(roll) - pitch) / static, np.where(roll > 0.0, -1.0, 1.0)
+
+
 def nadal_limit(flange_angle=np.radians(65.0), friction=0.6):
     """Nadal's limit of the derailment quotient.
 
@@ -348,6 +428,11 @@ class QuasiStaticResult:
         The wheel with the largest ``Y/Q`` (first one on ties, within rounding).
     nadal_limit : float
         Nadal's limit, -.
+    unloading : float
+        The largest quasi-static wheel unloading ``Delta Q / Q0`` of the
+        assessed bogies over the positions (:func:`wheel_unloading`), -.
+    unloading_wheel : dict
+        Its ``vehicle``, ``bogie``, ``side`` and train position ``s_front`` (m).
     """
 
     coupler_forces: np.ndarray
@@ -355,6 +440,8 @@ class QuasiStaticResult:
     wheels: tuple[WheelResult, ...]
     governing: WheelResult
     nadal_limit: float
+    unloading: float = float("nan")
+    unloading_wheel: dict = None
 
 
 @dataclass(frozen=True)
@@ -484,7 +571,35 @@ def assess_train(
             )
         )
     governing = wheels[_first_max(np.array([w.Y_Q for w in wheels]))]
-    return QuasiStaticResult(N, angles, tuple(wheels), governing, float(nadal_limit(flange_angle, friction)))
+    unloading, where = _unloading(vehicles, bogies, N, masses, braking_coefficient, effort, speed, angles.s_front)
+    return QuasiStaticResult(N, angles, tuple(wheels), governing, float(nadal_limit(flange_angle, friction)),
+                             unloading, where)
+
+
+def _unloading(vehicles, bogies, N, masses, coefficient, effort, speed, s_front):
+    """The largest :func:`wheel_unloading` of the assessed bogies over the positions, and where it is."""
+    forces = longitudinal_forces(masses, coefficient, effort)
+    acceleration = float(forces.sum() / np.sum(masses))
+    best, where = -np.inf, None
+    for b in bogies:
+        v = vehicles[b.vehicle]
+        front_n = N[b.vehicle - 1] if b.vehicle > 0 else 0.0
+        rear_n = N[b.vehicle] if b.vehicle < len(vehicles) - 1 else 0.0
+        dP = pitch_load_transfer(v.mass, acceleration, front_n, rear_n, v.coupler_height_front,
+                                 v.coupler_height_rear, v.mass_centre_height, v.A)
+        at_end = front_n if b.bogie == 0 else rear_n  # the coupler at this bogie's end
+        height = v.coupler_height_front if b.bogie == 0 else v.coupler_height_rear
+        u, side = wheel_unloading(v.mass, speed, b.curvature, b.cant, v.cg_height, v.contact_distance,
+                                  lateral_coupler_force(at_end, b.phi) if b.coupler >= 0 else 0.0, height, dP,
+                                  front=b.bogie == 0)
+        u = np.broadcast_to(u, b.curvature.shape)
+        i = _first_max(u)
+        if u[i] > best:
+            best = float(u[i])
+            side_i = np.broadcast_to(side, u.shape)[i]
+            where = {"vehicle": b.vehicle, "bogie": b.bogie, "side": "left" if side_i > 0 else "right",
+                     "s_front": float(np.atleast_1d(s_front)[i])}
+    return best, where
 
 
 @dataclass(frozen=True)

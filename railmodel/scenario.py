@@ -39,6 +39,7 @@ def _vehicle(vehicle, coupler_front, coupler_rear):
     def overhang(coupler, end):  # a free end (no coupler) keeps the coupler pivot overhang
         return g.coupler_attachment("scharfenberg" if coupler is None else coupler.kind, end)
 
+    bodies = ((vehicle.carbody, 1), (vehicle.bogie_frame, 2), (vehicle.wheelset, 4))
     return QuasiStaticVehicle(
         mass=vehicle.mass,
         A=g.bogie_pivot_half_distance,
@@ -46,6 +47,9 @@ def _vehicle(vehicle, coupler_front, coupler_rear):
         B_rear=overhang(coupler_rear, "rear"),
         cg_height=g.load_transfer_height,
         contact_distance=vehicle.wheelset.contact_point_distance,
+        mass_centre_height=sum(b.mass * n * b.cg_height for b, n in bodies) / vehicle.mass,
+        coupler_height_front=0.0 if coupler_front is None else coupler_front.height,
+        coupler_height_rear=0.0 if coupler_rear is None else coupler_rear.height,
     )
 
 

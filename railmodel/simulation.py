@@ -315,7 +315,9 @@ def summarise(ds, setup, derailment, stats, quasi_static, outer_side, curving=No
     the largest ratio; ``bogies``, one entry per bogie (:func:`bogie_entries`).
     ``max_chatter_s`` and ``total_chatter_s`` (and each wheel's ``chatter_s``):
     :func:`railmodel.evaluation.chatter_time`, a diagnostic of the contact model.
-    ``curving`` (:func:`railmodel.curving.curving_estimate`) adds
+    ``quasi_static_unloading`` (:func:`railmodel.quasistatic.wheel_unloading`
+    over the run's positions) and ``dmc_unloading`` (``max_unloading`` over
+    it). ``curving`` (:func:`railmodel.curving.curving_estimate`) adds
     ``curving_Y_Q``, ``curving_wheel``, ``curving_note`` and ``dmc_curving``
     (``max_Y_Q`` over ``curving_Y_Q``, the per-wheel basis); None when not
     computed.
@@ -382,6 +384,8 @@ def summarise(ds, setup, derailment, stats, quasi_static, outer_side, curving=No
         "nadal_limit": limit,
         "margin_to_nadal": _num(margin),
         "max_unloading": _nanmax(ev.unloading),
+        "quasi_static_unloading": _num(quasi_static.unloading),
+        "dmc_unloading": _dmc_or_none(_nanmax(ev.unloading), quasi_static.unloading),
         "max_chatter_s": float(chatter.max(initial=0.0)),
         "total_chatter_s": float(chatter.sum()),
         "unloading_limit": UNLOADING_LIMIT,
@@ -400,6 +404,15 @@ def summarise(ds, setup, derailment, stats, quasi_static, outer_side, curving=No
         "wheels": wheels,
     }
     return summary
+
+
+def _dmc_or_none(dynamic, quasi_static):
+    """A DMC, or None where either figure is missing or the quasi-static one is not positive."""
+    from railmodel.evaluation import dynamic_multiplication_coefficient
+
+    if dynamic is None or quasi_static is None:
+        return None
+    return _num(dynamic_multiplication_coefficient(dynamic, quasi_static))
 
 
 def _curving_keys(curving, max_yq):

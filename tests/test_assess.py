@@ -50,6 +50,7 @@ def standin(scenario_path, speed_kmh, braking, coupler, duration, out_dir):
     return {"quasi_static_Y_Q": qs, "dmc": dmc_field(speed_kmh, braking), "max_Y_Q": qs * dmc_field(speed_kmh, braking),
             "dmc_H": dmc_h_field(speed_kmh, braking), "dmc_bogie": 0.8 * dmc_h_field(speed_kmh, braking),
             "curving_Y_Q": 0.3 + 0.1 * braking, "dmc_curving": dmc_curving_field(speed_kmh, braking),
+            "dmc_unloading": 1.5 + 0.01 * speed_kmh,
             "derailed": derailed, "derailment": {"cause": "flange climb", "time_s": 1.0} if derailed else None}
 
 
@@ -155,6 +156,19 @@ def test_assess_on_the_curving_basis(stored_sweep, monkeypatch):
     assert b["dmc"] == pytest.approx(dmc, abs=1e-6)  # the scenario's 11.1111 m/s inside the cell
     assert b["estimated_dynamic_quotient"] == pytest.approx(0.25 * b["dmc"], rel=1e-12)
     assert out["curving_Y_Q"] == 0.25
+
+
+def test_assess_unloading(stored_sweep):
+    """The quasi-static unloading of the scenario times the sweep's dmc_unloading (the stand-in's field
+    1.5 + 0.01 V, linear: exact inside a cell), against EN 14363's 60 %."""
+    setup = load_scenario(TURNOUT, braking_coefficient=0.4)
+    out = quick_assessment(setup, stored_sweep)
+    u = out["unloading"]
+    dmc = 1.5 + 0.01 * setup.scenario.speed * 3.6
+    assert u["quasi_static"] == pytest.approx(assess_scenario(setup).unloading, rel=1e-12)
+    assert u["dmc"] == pytest.approx(dmc, rel=1e-9)
+    assert u["estimated"] == pytest.approx(u["quasi_static"] * u["dmc"], rel=1e-12)
+    assert u["margin"] == pytest.approx(0.6 - u["estimated"], rel=1e-12)
 
 
 def test_summary_csv_alone_is_a_sweep(stored_sweep, tmp_path):

@@ -34,6 +34,10 @@ def test_json_keys(capsys):
         assert {"vehicle", "bogie", "coupler_angle_deg", "Y_N", "Q_N", "Y_Q"} <= set(w)
     # the governing wheel is the largest Y/Q of all assessed wheels
     assert out["Y_Q"] == pytest.approx(max(w["Y_Q"] for w in out["wheels"]))
+    # the quasi-static wheel unloading (railmodel.quasistatic.wheel_unloading) against EN 14363's 60 %
+    u = out["unloading"]
+    assert u["limit"] == 0.6 and 0.0 < u["Delta_Q_Q0"] < 0.6 and u["margin"] == pytest.approx(0.6 - u["Delta_Q_Q0"])
+    assert u["side"] in ("left", "right") and u["bogie"] in (0, 1)
 
 
 def test_turnout_locomotive_rear_bogie(capsys):

@@ -22,7 +22,7 @@ from railmodel.quasistatic import (
     wheelset_lateral_force,
     yq_map,
 )
-from railmodel.quasistatic import _max_of_lines
+from railmodel.quasistatic import _max_of_lines, pitch_load_transfer
 
 R = 260.0  # m
 V40 = 40.0 / 3.6  # m/s
@@ -250,3 +250,35 @@ def test_bad_input():
         assess_train(TRAIN, COUPLERS, BRAKING_LOCO, curve, [0.0], speed=-1.0, braking_coefficient=0.1)
     with pytest.raises(ValueError, match=">= 0"):
         yq_map(TRAIN, COUPLERS, BRAKING_LOCO, curve, [0.0], [10.0], [-0.1])
+
+
+def test_unloading_on_cant_at_standstill():
+    """A lone vehicle standing on cant c (no speed, no effort): the lower wheel carries the weight's component
+    across the track at the centre of gravity, eq. (5): Delta Q / Q0 = 2 h sin(c) / l of the upper wheel
+    (statics of a rigid vehicle; 1e-12)."""
+    lone = (QuasiStaticVehicle(50e3, 10.0, 2.4, 2.4, 1.8, 1.5),)
+    positions = np.array([100.0, 150.0])
+    result = assess_train(lone, (), [0.0], lambda s: 0.0 * np.asarray(s), positions, 0.0, 0.0,
+                          cant=lambda s: 0.1 + 0.0 * np.asarray(s))
+    assert result.unloading == pytest.approx(2 * 1.8 * np.sin(0.1) / 1.5, rel=1e-12)
+    assert result.unloading_wheel["side"] == "left"  # + cant raises the left rail: the left wheel is the upper one
+
+
+def test_unloading_from_pitch_under_braking():
+    """Three equal vehicles on straight track, the first braking with mu: a = -mu g / 3, coupler forces
+    N0 = -2/3 and N1 = -1/3 mu g m (eq. (1)). The first vehicle's pitch transfer (moments of its rear
+    coupler's compression at h_c and of its inertia at h_g about the rail, over 2A) is
+    dP = (2/3 h_c + 1/3 h_g) mu g m / (2A), so its rear bogie's wheels lose dP / 4 each:
+    Delta Q / Q0 = 2 dP / (m g) = (2/3 h_c + h_g / 3) mu / A; an unbraked wagon's rear bogie loses only
+    m a (h_c - h_g) / (2A) / 4. Statics, 1e-12."""
+    m, A, hc, hg, mu = 50e3, 10.0, 1.0, 1.5, 0.3
+    v = QuasiStaticVehicle(m, A, 2.4, 2.4, 1.8, 1.5, mass_centre_height=hg, coupler_height_front=hc,
+                           coupler_height_rear=hc)
+    train = (v, v, v)
+    result = assess_train(train, (1.148, 1.148), [-1.0, 0.0, 0.0], lambda s: 0.0 * np.asarray(s),
+                          np.array([200.0]), 10.0, mu)
+    assert result.unloading == pytest.approx((2 / 3 * hc + hg / 3) * mu / A, rel=1e-12)
+    assert (result.unloading_wheel["vehicle"], result.unloading_wheel["bogie"]) == (0, 1)
+    # the wagon's share alone (rear bogie of the middle vehicle)
+    dP = pitch_load_transfer(m, -mu * 9.80665 / 3, -2 / 3 * mu * 9.80665 * m, -1 / 3 * mu * 9.80665 * m, hc, hc, hg, A)
+    assert dP == pytest.approx(m * (-mu * 9.80665 / 3) * (hc - hg) / (2 * A), rel=1e-12)

@@ -51,6 +51,16 @@ def wheel_json(w):
     }
 
 
+def unloading_json(result):
+    """The quasi-static wheel unloading of the assessed bogies (railmodel.quasistatic.wheel_unloading)."""
+    from railmodel.evaluation import UNLOADING_LIMIT
+
+    w = result.unloading_wheel or {}
+    return {"Delta_Q_Q0": result.unloading, "limit": UNLOADING_LIMIT, "margin": UNLOADING_LIMIT - result.unloading,
+            "vehicle": w.get("vehicle"), "bogie": w.get("bogie"), "side": w.get("side"),
+            "s_front_m": w.get("s_front")}
+
+
 def summary_json(setup, result, method):
     g = result.governing
     sc = setup.scenario
@@ -63,6 +73,7 @@ def summary_json(setup, result, method):
         "margin_to_nadal": result.nadal_limit - g.Y_Q,
         "governing_wheel": wheel_json(g),
         "wheels": [wheel_json(w) for w in result.wheels],
+        "unloading": unloading_json(result),
     }
 
 

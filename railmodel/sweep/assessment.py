@@ -211,6 +211,7 @@ def quick_assessment(setup, sweep_dir=None, case=None, curving=False):
                         "estimated_dynamic_quotient": quotient * est.value}
     wheel = bases["wheel"]
     dynamic = wheel["estimated_dynamic_quotient"]
+    unloading = _unloading_estimate(result.unloading, cube, case, coupler, speed_kmh, coefficient)
     return {
         "scenario": str(setup.file), "speed_kmh": speed_kmh, "braking": sc.braking_coefficient,
         "traction": sc.traction_coefficient, "coupler": coupler,
@@ -224,4 +225,20 @@ def quick_assessment(setup, sweep_dir=None, case=None, curving=False):
         "margin_to_nadal": result.nadal_limit - dynamic,
         "quasi_static_margin_to_nadal": result.nadal_limit - g.Y_Q,
         "bases": bases, "judged_by_nadal": "wheel", **estimate,
+        "unloading": unloading,
     }
+
+
+def _unloading_estimate(quasi_static, cube, case, coupler, speed_kmh, coefficient):
+    """The quasi-static wheel unloading times the sweep's dmc_unloading, against EN 14363's 60 %."""
+    from railmodel.evaluation import UNLOADING_LIMIT
+
+    out = {"quasi_static": quasi_static, "limit": UNLOADING_LIMIT, "dmc": None, "dmc_method": None,
+           "estimated": None, "margin": None}
+    try:
+        est = dmc_from_sweep(cube, case, coupler, speed_kmh, coefficient, "dmc_unloading")
+    except SweepError:
+        return dict(out, dmc_note="the sweep has no dmc_unloading (made before the quasi-static unloading)")
+    estimated = quasi_static * est.value
+    return dict(out, dmc=est.value, dmc_method=est.method, dmc_note=est.reason, estimated=estimated,
+                margin=UNLOADING_LIMIT - estimated)

@@ -12,7 +12,7 @@ from railmodel.sweep.runs import load_run_scenario
 #: scalar figures of a run summary that go into summary.csv and the cube
 FIGURES = ("max_Y_Q", "max_Y_Q_raw", "quasi_static_Y_Q", "dmc", "max_Y_N", "max_H_N", "max_H_Q", "max_bogie_H_N",
            "max_bogie_H_Q", "dmc_H", "dmc_bogie", "curving_Y_Q", "dmc_curving", "max_Y_Q_2m", "max_H_N_2m", "prudhomme_limit_N",
-           "track_shift_ratio", "max_unloading", "max_chatter_s", "total_chatter_s", "margin_to_nadal", "nadal_limit",
+           "track_shift_ratio", "max_unloading", "quasi_static_unloading", "dmc_unloading", "max_chatter_s", "total_chatter_s", "margin_to_nadal", "nadal_limit",
            "wall_s", "sim_time_s")
 
 
