@@ -13,9 +13,13 @@ def _subplots(*grid, figsize, **options):
     return fig, fig.subplots(*grid, **options)
 
 
-def plot_yq_map(yq_map, nadal_limit, path, title=""):
+def plot_yq_map(yq_map, nadal_limit, path, title="", label="governing quasi-static Y/Q", limit_name="Nadal"):
     """Filled contours of the governing Y/Q over speed x braking coefficient, with
-    Nadal's limit as a heavy contour line; saved to ``path`` (PNG, PDF, ... by suffix)."""
+    Nadal's limit as a heavy contour line; saved to ``path`` (PNG, PDF, ... by suffix).
+
+    ``label`` and ``limit_name``: the quantity and its limit, for a map of
+    another quotient on the same grid (the wheel unloading against 60 %).
+    """
     speed = yq_map.speeds * KMH
     mu = yq_map.braking_coefficients
     fig, ax = _subplots(figsize=(7, 5))
@@ -24,12 +28,12 @@ def plot_yq_map(yq_map, nadal_limit, path, title=""):
     filled = ax.contourf(speed, mu, yq_map.Y_Q.T, levels=levels, cmap="viridis", extend="max")
     lines = ax.contour(speed, mu, yq_map.Y_Q.T, levels=levels[::4][1:], colors="white", linewidths=0.6)
     ax.clabel(lines, fmt="%.2f", fontsize=8)
-    fig.colorbar(filled, ax=ax, label="governing quasi-static Y/Q")
+    fig.colorbar(filled, ax=ax, label=label)
     if np.nanmax(yq_map.Y_Q) >= nadal_limit:
         nadal = ax.contour(speed, mu, yq_map.Y_Q.T, levels=[nadal_limit], colors="red", linewidths=2.5)
-        ax.clabel(nadal, fmt={nadal_limit: f"Nadal {nadal_limit:.3f}"})
+        ax.clabel(nadal, fmt={nadal_limit: f"{limit_name} {nadal_limit:.3f}"})
     else:
-        ax.text(0.02, 0.97, f"below Nadal's limit {nadal_limit:.3f} everywhere", transform=ax.transAxes,
+        ax.text(0.02, 0.97, f"below the {limit_name} limit {nadal_limit:.3f} everywhere", transform=ax.transAxes,
                 va="top", color="white")
     ax.set_xlabel("speed (km/h)")
     ax.set_ylabel("braking coefficient (-)")

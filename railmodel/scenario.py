@@ -102,6 +102,40 @@ def assess_scenario(setup, method="study", s_front=None):
     )
 
 
+def unloading_map(setup, points=20, method="study"):
+    """The quasi-static wheel unloading (:func:`assess_scenario`'s ``unloading``) over the scenario's grid.
+
+    One assessment per point (about 40 ms for the 8-vehicle train): ``points``
+    per axis of ``quasistatic_map``'s speed and braking ranges.
+
+    Returns
+    -------
+    railmodel.quasistatic.YQMap
+        With the unloading Delta Q / Q0 in ``Y_Q``, ``wheels`` the ``(vehicle,
+        bogie)`` of the governing wheel of each point (``wheel`` indexes them).
+    """
+    import dataclasses
+
+    from railmodel.quasistatic import YQMap
+
+    grid = setup.scenario.quasistatic_map
+    speeds, coefficients = np.linspace(*grid.speeds, points), np.linspace(*grid.braking, points)
+    key = "traction_coefficient" if set(setup.train.efforts) - {"none"} == {"traction"} else "braking_coefficient"
+    values = np.empty((points, points))
+    wheel = np.zeros((points, points), int)
+    wheels = []
+    for i, V in enumerate(speeds):
+        for j, mu in enumerate(coefficients):
+            scenario = setup.scenario.model_copy(update={"speed": float(V), key: float(mu)})
+            result = assess_scenario(dataclasses.replace(setup, scenario=scenario), method)
+            values[i, j] = result.unloading
+            at = (result.unloading_wheel["vehicle"], result.unloading_wheel["bogie"])
+            if at not in wheels:
+                wheels.append(at)
+            wheel[i, j] = wheels.index(at)
+    return YQMap(speeds, coefficients, values, wheel, tuple(wheels))
+
+
 def map_scenario(setup, method="study", points=None):
     """Quasi-static Y/Q map (:func:`railmodel.quasistatic.yq_map`) over the scenario's grid.
 

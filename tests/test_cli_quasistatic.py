@@ -99,3 +99,21 @@ def test_help_explains_every_option(capsys):
     text = capsys.readouterr().out
     for option in ("--speed-kmh", "--braking", "--traction", "--coupler", "--json", "--map", "--method"):
         assert option in text
+
+
+def test_unloading_map_is_the_assessment_at_each_point():
+    """The wheel-unloading map (railmodel.scenario.unloading_map) holds, at each grid point, the unloading of
+    the scenario assessed at that speed and braking coefficient (same computation: 1e-12)."""
+    import dataclasses
+
+    from railmodel.config import load_scenario
+    from railmodel.scenario import assess_scenario, unloading_map
+
+    setup = load_scenario(SCENARIOS / "curve_braking.yaml")
+    m = unloading_map(setup, points=2)
+    grid = setup.scenario.quasistatic_map
+    assert m.Y_Q.shape == (2, 2) and m.speeds[-1] == grid.speeds[1] and m.braking_coefficients[-1] == grid.braking[1]
+    scenario = setup.scenario.model_copy(update={"speed": float(m.speeds[1]), "braking_coefficient": 0.6})
+    assert m.Y_Q[1, 1] == pytest.approx(assess_scenario(dataclasses.replace(setup, scenario=scenario)).unloading,
+                                        rel=1e-12)
+    assert m.Y_Q[1, 1] > m.Y_Q[0, 0]  # faster and braking harder unloads more

@@ -35,7 +35,8 @@ def register(sub):
                         "eqs. (4)-(5): Y, Q and Y/Q of every wheel (docs/method.md section 10)")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     p.add_argument("--map", type=Path, metavar="OUT.png",
-                   help="write the Y/Q map over the scenario's speed x braking grid to OUT.png and OUT.csv")
+                   help="write the Y/Q map over the scenario's speed x braking grid to OUT.png and OUT.csv, and the "
+                        "quasi-static wheel unloading's to OUT_unloading.png/.csv (20 x 20 points)")
     p.add_argument("--points", type=int, metavar="N",
                    help="points per axis of the map (default: the scenario's quasistatic_map.points; with "
                         "--curving 5, each point a steady-curving solve of about 5 s)")
@@ -137,6 +138,24 @@ def run_curving(setup, args):
     return 0
 
 
+def write_unloading_map(setup, path, method, points=20):
+    """The quasi-static wheel unloading map beside the Y/Q map: ``STEM_unloading.png`` and ``.csv``."""
+    from railmodel.evaluation import UNLOADING_LIMIT
+    from railmodel.scenario import unloading_map
+
+    m = unloading_map(setup, points, method)
+    out = path.with_name(f"{path.stem}_unloading{path.suffix}")
+    plot_yq_map(m, UNLOADING_LIMIT, out, title=f"{setup.scenario.name}\nquasi-static wheel unloading, "
+                f"{setup.train.name}", label="quasi-static wheel unloading Delta Q / Q0", limit_name="EN 14363")
+    speed, mu = np.meshgrid(m.speeds * KMH, m.braking_coefficients, indexing="ij")
+    wheels = np.array(m.wheels)[m.wheel]
+    table = np.column_stack([speed.ravel(), mu.ravel(), m.Y_Q.ravel(), wheels[..., 0].ravel(), wheels[..., 1].ravel()])
+    np.savetxt(out.with_suffix(".csv"), table, delimiter=",", fmt=["%.4f", "%.4f", "%.6f", "%d", "%d"],
+               header=f"quasi-static wheel unloading map of {setup.file}; EN 14363 limit {UNLOADING_LIMIT}\n"
+                      "speed_kmh,braking_coefficient,Delta_Q_Q0,governing_vehicle,governing_bogie")
+    return out
+
+
 def write_map(setup, path, method, curving=False, points=None):
     from railmodel.quasistatic import nadal_limit
     from railmodel.scenario import map_scenario
@@ -161,6 +180,8 @@ def write_map(setup, path, method, curving=False, points=None):
     a = setup.scenario.assessment
     nadal = float(nadal_limit(np.radians(a.flange_angle_deg), a.nadal_friction))
     path.parent.mkdir(parents=True, exist_ok=True)
+    if not curving:
+        write_unloading_map(setup, path, method)
     plot_yq_map(m, nadal, path, title=f"{setup.scenario.name}\n{label}, {setup.train.name}")
     speed, mu = np.meshgrid(m.speeds * KMH, m.braking_coefficients, indexing="ij")
     # a point without a steady state (NaN) names no governing wheel: -1
@@ -180,6 +201,9 @@ def run(args):
     if args.map is not None:
         csv = write_map(setup, args.map, args.method, args.curving, args.points)
         print(f"wrote {args.map} and {csv}")
+        if not args.curving:
+            unloading = args.map.with_name(f"{args.map.stem}_unloading{args.map.suffix}")
+            print(f"wrote {unloading} and {unloading.with_suffix('.csv')} (quasi-static wheel unloading)")
         return 0
     if args.curving:
         return run_curving(setup, args)
