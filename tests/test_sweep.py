@@ -301,3 +301,59 @@ def test_braking_axis_is_the_traction_of_a_pushing_train():
     assert (setup.scenario.traction_coefficient, setup.scenario.braking_coefficient) == (0.25, 0.0)
     setup = sweep.load_run_scenario(ROOT / "scenarios" / "turnout_braking.yaml", 40.0, 0.25, "buffer_chain")
     assert (setup.scenario.braking_coefficient, setup.train.couplers[0].kind) == (0.25, "buffer_chain")
+
+
+def test_sweep_on_separate_dask_processes_survives_a_killed_worker(tmp_path):
+    """A real ``dask scheduler`` and two ``dask worker`` processes on 127.0.0.1 (docs/sweeps.md, "On a Dask
+    cluster"): 8 runs of the stand-in (0.5 s each) through ``scheduler=``; one worker is killed once the
+    first run is recorded. The sweep finishes on the other worker with every run recorded once, none
+    failed, and the records written before the kill kept."""
+    import socket
+    import threading
+
+    from distributed import Client
+
+    from railmodel.sweep import load_records
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    address = f"tcp://127.0.0.1:{port}"
+    env = dict(os.environ, STANDIN_SLEEP="0.5",
+               PYTHONPATH=os.pathsep.join([str(Path(__file__).parent), os.environ.get("PYTHONPATH", "")]))
+    dask = str(Path(sys.executable).parent / "dask")
+    quiet = dict(env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    processes = [subprocess.Popen([dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+                                  **quiet)]
+    try:
+        time.sleep(1.0)
+        processes += [subprocess.Popen([dask, "worker", address, "--nthreads", "1", "--no-dashboard"], **quiet)
+                      for _ in range(2)]
+        with Client(address, timeout="60s") as client:
+            client.wait_for_workers(2, timeout=60)
+        out = tmp_path / "sweep"
+        specs = sweep_grid([ROOT / "scenarios" / "curve_braking.yaml"], [30.0, 40.0, 50.0, 60.0], [0.0, 0.3],
+                           ["scharfenberg"], 0.02)
+        done = {}
+        sweep_thread = threading.Thread(target=lambda: done.update(
+            run_sweep(specs, out, scheduler=address, run_fn=standin, progress=False)))
+        sweep_thread.start()
+        deadline = time.time() + 60
+        while not list((out / "runs").glob("*.json")) and time.time() < deadline:
+            time.sleep(0.05)
+        kept = {p.name: p.read_text() for p in (out / "runs").glob("*.json")}
+        assert kept, "no run finished before the kill"
+        processes[1].kill()
+        sweep_thread.join(timeout=120)
+        assert not sweep_thread.is_alive()
+        records = load_records(out)
+        assert sorted(r["key"] for r in records) == sorted(s.key for s in specs)
+        assert {r["status"] for r in records} == {"ok"}
+        for name, text in kept.items():  # the runs recorded before the kill are kept as they were
+            assert (out / "runs" / name).read_text() == text
+        # the run in flight on the killed worker was started again on the other (the stand-in marks each start)
+        assert len(list((out / "calls").iterdir())) > len(specs)
+    finally:
+        for p in processes:
+            p.kill()
+            p.wait(timeout=30)
