@@ -41,6 +41,10 @@ def test_notebook_is_stored_with_its_figures(name):
     assert len(images) == FIGURES[name], f"docs/{name} stores {len(images)} figures, expected {FIGURES[name]}"
     errors = [o for c in code for o in c.outputs if o.get("output_type") == "error"]
     assert not errors, f"docs/{name} stores an error output"
+    # no path of the machine that executed it (the repository's own, a temporary folder)
+    stored = nbformat.writes(nb)
+    for machine_path in (str(DOCS.parent), "/tmp/"):
+        assert machine_path not in stored, f"docs/{name} stores the machine path {machine_path}"
 
 
 @pytest.mark.parametrize("name", sorted(FIGURES))
