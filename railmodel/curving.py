@@ -96,7 +96,9 @@ from typing import Optional
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from railmodel.contact.wheelset import wheelset_orientation
 from railmodel.errors import RailmodelError
+from railmodel.model.bodies import CARBODY, WHEELSET, nearest_rotation_vector
 
 #: residual scale: forces (N) and moments (N m) of 1e4 count as 1 in the solve
 RESIDUAL_SCALE = 1.0e4
@@ -237,28 +239,10 @@ def _newton(fun, jacobian, y0, tolerance, max_iterations):
     return y, worst, max_iterations, f"{max_iterations} Newton iterations"
 
 
-def _nearest_rotvec(rotvec, reference):
-    """The rotation vector equivalent to ``rotvec`` (angle + 2 pi n about its axis) nearest ``reference``."""
-    angle = np.linalg.norm(rotvec)
-    if angle == 0.0:
-        return rotvec
-    return min((rotvec * (1.0 + 2.0 * np.pi * n / angle) for n in (-1, 0, 1)),
-               key=lambda r: np.linalg.norm(r - reference))
-
-
-def _rx_rz(roll, yaw):
-    """``Rx(roll) Rz(yaw)`` for arrays of angles, (n, 3, 3)."""
-    cy, sy, cr, sr = np.cos(yaw), np.sin(yaw), np.cos(roll), np.sin(roll)
-    zero, one = np.zeros_like(roll), np.ones_like(roll)
-    Rz = np.stack([cy, -sy, zero, sy, cy, zero, zero, zero, one], axis=-1).reshape(-1, 3, 3)
-    Rx = np.stack([one, zero, zero, zero, cr, -sr, zero, sr, cr], axis=-1).reshape(-1, 3, 3)
-    return Rx @ Rz
-
-
 class _SteadyMotion:
     """The Exudyn train model and the map from the unknowns ``x`` to its steady motion (module docstring)."""
 
-    def __init__(self, mbs, model, contact, solver, n, arc, speed, wheel_radius, effort=None):
+    def __init__(self, mbs, model, solver, n, arc, speed, wheel_radius, effort=None):
         self.mbs, self.solver, self.n = mbs, solver, n
         self.effort = effort  # EffortController: its brake laws set the torques from each state's spin
         s0 = 0.5 * arc.length
@@ -268,25 +252,21 @@ class _SteadyMotion:
         self.centre = np.asarray(origin, float) + left / np.linalg.norm(left) / self.curvature
         self.centre[2] = 0.0
         self.omega = speed * self.curvature
-        nodes = [node for _, _, _, node in model.body_nodes()]
-        kinds = [kind for _, kind, _, _ in model.body_nodes()]
-        self.rows = np.array([mbs.GetNodeODE2Index(nd) for nd in nodes])
-        ref = np.array([mbs.GetNodeParameter(nd, "referenceCoordinates") for nd in nodes], float)
+        vehicle, kinds, _, nodes = (np.array(column) for column in zip(*model.body_nodes()))
+        self.rows = np.array([mbs.GetNodeODE2Index(int(nd)) for nd in nodes])
+        ref = np.array([mbs.GetNodeParameter(int(nd), "referenceCoordinates") for nd in nodes], float)
         self.p_ref, self.rv_ref = ref[:, :3], ref[:, 3:]
         self.R_ref = Rotation.from_rotvec(self.rv_ref).as_matrix()
-        self.wheelset = np.array([k == "wheelset" for k in kinds])
+        self.wheelset = kinds == WHEELSET
         self.r0 = wheel_radius
         # one rate per longitudinal group (the coupled train, or each vehicle of an uncoupled one), in place of
         # the along-track displacement of the group's first carbody (its "pin")
-        vehicle = np.array([v for v, _, _, _ in model.body_nodes()])
-        coupled = bool(model.couplers)
-        self.group = np.zeros(len(nodes), int) if coupled else vehicle
-        self.pins = np.array([int(np.flatnonzero((self.group == g) & (np.array(kinds) == "carbody"))[0])
-                              for g in range(self.group.max() + 1)])
+        carbody = kinds == CARBODY
+        self.group = np.zeros(len(nodes), int) if model.couplers else vehicle
+        self.pins = np.array([int(np.flatnonzero((self.group == g) & carbody)[0]) for g in range(self.group.max() + 1)])
         self.fixed_along = np.zeros(len(self.pins))
         # which bodies' forces depend on which bodies' states: the bodies of one vehicle (its suspension), the
         # carbodies of coupled neighbours (their coupler); a pin's rate moves the accelerations of its group
-        carbody = np.array(kinds) == "carbody"
         self.adjacent = vehicle[:, None] == vehicle[None, :]
         for c in model.couplers:
             i, j = (int(np.flatnonzero(carbody & (vehicle == v))[0]) for v in c.vehicles)
@@ -332,11 +312,11 @@ class _SteadyMotion:
         d[self.pins, 0] = self.fixed_along
         p = self.p_ref + np.einsum("bij,bj->bi", self.R_ref, d)
         small = Rotation.from_rotvec(np.where(self.wheelset[:, None], 0.0, b[:, 3:])).as_matrix()
-        small[self.wheelset] = _rx_rz(b[self.wheelset, 3], b[self.wheelset, 4])
+        small[self.wheelset] = wheelset_orientation(b[self.wheelset, 4], b[self.wheelset, 3])
         A = np.einsum("bij,bjk->bik", self.R_ref, small)
         rv = Rotation.from_matrix(A).as_rotvec()
         for i in np.flatnonzero(np.linalg.norm(rv - self.rv_ref, axis=1) > 1.0):
-            rv[i] = _nearest_rotvec(rv[i], self.rv_ref[i])
+            rv[i] = nearest_rotation_vector(rv[i], self.rv_ref[i])
         arm = p - self.centre
         arm[:, 2] = 0.0
         ez = np.array([0.0, 0.0, 1.0])
@@ -363,16 +343,16 @@ class _SteadyMotion:
         The pins' along-track displacements of that state become the fixed ones
         (:attr:`fixed_along`); their slots of ``x`` hold them too, for the caller
         to replace by the rates."""
-        nodes = len(self.rows)
-        p = np.array([self.p_ref[i] + q[r:r + 3] for i, r in enumerate(self.rows)])
-        A = Rotation.from_rotvec(np.array([self.rv_ref[i] + q[r + 3:r + 6] for i, r in enumerate(self.rows)]))
+        qb, vb = q[self.order].reshape(-1, 6), qt[self.order].reshape(-1, 6)
+        p = self.p_ref + qb[:, :3]
+        A = Rotation.from_rotvec(self.rv_ref + qb[:, 3:])
         arm0 = p[0] - self.centre
         ref0 = self.p_ref[0] - self.centre
         turn = np.arctan2(ref0[1], ref0[0]) - np.arctan2(arm0[1], arm0[0])
         back = Rotation.from_rotvec([0.0, 0.0, turn])
         p = self.centre + back.apply(p - self.centre)
         A = (back * A).as_matrix()
-        x = np.zeros(6 * nodes)
+        x = np.zeros(q.size)
         b = x.reshape(-1, 6)
         b[:, :3] = np.einsum("bji,bj->bi", self.R_ref, p - self.p_ref)
         rel = np.einsum("bji,bjk->bik", self.R_ref, A)
@@ -381,9 +361,8 @@ class _SteadyMotion:
         b[self.wheelset, 3] = np.arctan2(axle[:, 2], axle[:, 1])
         b[self.wheelset, 4] = np.arctan2(-axle[:, 0], np.hypot(axle[:, 1], axle[:, 2]))
         # spin relative to rolling at the wheelset's own speed (a run has slowed down by its curving resistance)
-        speed = np.array([np.linalg.norm(qt[r:r + 3]) for r in self.rows])
-        w = np.array([qt[r + 4] for r in self.rows])
-        b[self.wheelset, 5] = (w * self.r0 / speed - 1.0)[self.wheelset]
+        speed = np.array([np.linalg.norm(v) for v in vb[:, :3]])
+        b[self.wheelset, 5] = (vb[:, 4] * self.r0 / speed - 1.0)[self.wheelset]
         self.fixed_along = b[self.pins, 0].copy()
         return x
 
@@ -616,7 +595,7 @@ def steady_curving(setup, radius=None, cant=None, progress=False):
     settings.solution.file.write = False
     with exudyn_silent():
         solver.InitializeSolver(mbs, settings)
-    motion = _SteadyMotion(mbs, model, contact, solver, len(q_end), arc, sc.speed, cs.wheel_radius,
+    motion = _SteadyMotion(mbs, model, solver, len(q_end), arc, sc.speed, cs.wheel_radius,
                            effort if effort.loads else None)
     x0 = motion.unknowns(q_end, qt_end)
     x0[6 * motion.pins] = _effort_rate(setup)  # eq. (1) decelerates every vehicle alike
@@ -706,22 +685,19 @@ def curving_map(setup, speeds, coefficients, progress=False):
     notes : dict
         ``(i_speed, i_coefficient) -> str``.
     """
-    import dataclasses
-
     from tqdm import tqdm
 
     from railmodel.quasistatic import YQMap
+    from railmodel.scenario import at_grid_point
 
     speeds, coefficients = np.asarray(speeds, float), np.asarray(coefficients, float)
-    key = "traction_coefficient" if set(setup.train.efforts) - {"none"} == {"traction"} else "braking_coefficient"
     Y_Q = np.full((speeds.size, coefficients.size), np.nan)
     wheel = np.zeros(Y_Q.shape, int)  # stays 0 at a point without a steady state (its Y/Q NaN)
     wheels, notes = (), {}
     points = [(i, j) for i in range(speeds.size) for j in range(coefficients.size)]
     for i, j in tqdm(points, desc="steady-curving map", unit="point", disable=not progress):
-        scenario = setup.scenario.model_copy(update={"speed": float(speeds[i]), key: float(coefficients[j])})
         try:
-            result = steady_curving(dataclasses.replace(setup, scenario=scenario))
+            result = steady_curving(at_grid_point(setup, speeds[i], coefficients[j]))
         except CurvingError as err:
             notes[(i, j)] = str(err)
             continue

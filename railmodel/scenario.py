@@ -102,6 +102,25 @@ def assess_scenario(setup, method="study", s_front=None):
     )
 
 
+def effort_overrides(efforts, coefficient):
+    """Scenario overrides that set the train's effort coefficient: braking, or traction for a pushing train.
+
+    ``efforts``: the effort kinds of the train's vehicles (e.g. ``TrainSetup.efforts``).
+    """
+    kinds = {e for e in efforts if e != "none"}
+    if kinds == {"traction"}:
+        return {"traction_coefficient": coefficient}
+    return {"braking_coefficient": coefficient}
+
+
+def at_grid_point(setup, speed, coefficient):
+    """The loaded scenario at another speed (m/s) and effort coefficient (a point of a map's grid)."""
+    import dataclasses
+
+    update = {"speed": float(speed), **effort_overrides(setup.train.efforts, float(coefficient))}
+    return dataclasses.replace(setup, scenario=setup.scenario.model_copy(update=update))
+
+
 def unloading_map(setup, points=20, method="study"):
     """The quasi-static wheel unloading (:func:`assess_scenario`'s ``unloading``) over the scenario's grid.
 
@@ -114,20 +133,16 @@ def unloading_map(setup, points=20, method="study"):
         With the unloading Delta Q / Q0 in ``Y_Q``, ``wheels`` the ``(vehicle,
         bogie)`` of the governing wheel of each point (``wheel`` indexes them).
     """
-    import dataclasses
-
     from railmodel.quasistatic import YQMap
 
     grid = setup.scenario.quasistatic_map
     speeds, coefficients = np.linspace(*grid.speeds, points), np.linspace(*grid.braking, points)
-    key = "traction_coefficient" if set(setup.train.efforts) - {"none"} == {"traction"} else "braking_coefficient"
     values = np.empty((points, points))
     wheel = np.zeros((points, points), int)
     wheels = []
     for i, V in enumerate(speeds):
         for j, mu in enumerate(coefficients):
-            scenario = setup.scenario.model_copy(update={"speed": float(V), key: float(mu)})
-            result = assess_scenario(dataclasses.replace(setup, scenario=scenario), method)
+            result = assess_scenario(at_grid_point(setup, V, mu), method)
             values[i, j] = result.unloading
             at = (result.unloading_wheel["vehicle"], result.unloading_wheel["bogie"])
             if at not in wheels:

@@ -417,11 +417,9 @@ def _dmc_or_none(dynamic, quasi_static):
 
 def _curving_keys(curving, max_yq):
     """The summary's steady-curving keys from :func:`railmodel.curving.curving_estimate` (or None)."""
-    from railmodel.evaluation import dynamic_multiplication_coefficient
 
     curving = curving or {"curving_Y_Q": None, "curving_wheel": None, "curving_note": "not computed"}
-    yq = curving["curving_Y_Q"]
-    return dict(curving, dmc_curving=None if yq is None else _num(dynamic_multiplication_coefficient(max_yq, yq)))
+    return dict(curving, dmc_curving=_dmc_or_none(max_yq, curving["curving_Y_Q"]))
 
 
 def evaluate_bases(ds, dt, window, start, Q0):

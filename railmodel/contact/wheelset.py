@@ -327,10 +327,14 @@ def train_contact_nb(params, s, lateral, vertical, A, v, w, force, moment, patch
 
 
 def wheelset_orientation(yaw, roll):
-    """Orientation matrix ``Rx(roll) Rz(yaw)`` (columns: wheelset axes in track axes)."""
+    """Orientation matrix ``Rx(roll) Rz(yaw)`` (columns: wheelset axes in track axes).
+
+    Scalars give one (3, 3) matrix, arrays of angles a stack (..., 3, 3).
+    """
     cy, sy, cr, sr = np.cos(yaw), np.sin(yaw), np.cos(roll), np.sin(roll)
-    Rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
-    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    zero, one = np.zeros_like(cy), np.ones_like(cy)
+    Rz = np.stack([cy, -sy, zero, sy, cy, zero, zero, zero, one], axis=-1).reshape(np.shape(cy) + (3, 3))
+    Rx = np.stack([one, zero, zero, zero, cr, -sr, zero, sr, cr], axis=-1).reshape(np.shape(cr) + (3, 3))
     return Rx @ Rz
 
 

@@ -119,6 +119,20 @@ def place_on_track(track, s, span, height):
     return origin + rot @ np.array([0.0, 0.0, height]), rot
 
 
+def nearest_rotation_vector(rotvec, reference):
+    """The rotation vector of the same rotation (angle + 2 pi n about its axis, n = -1, 0, 1) nearest ``reference``.
+
+    Exudyn's rotation-vector coordinates are the increment from a node's
+    reference: a rotation is written with the equivalent vector nearest it.
+    """
+    rotvec = np.asarray(rotvec, float)
+    angle = np.linalg.norm(rotvec)
+    if angle == 0.0:
+        return rotvec
+    return min((rotvec * (1.0 + 2.0 * np.pi * n / angle) for n in (-1, 0, 1)),
+               key=lambda r: np.linalg.norm(r - reference))
+
+
 def add_rigid_body(mbs, name, data, position, rotation, velocity, angular_velocity, gravity):
     """Create one rigid body with a rotation-vector Lie-group node.
 

@@ -82,7 +82,7 @@ from exudyn.itemInterface import (
 from scipy.spatial.transform import Rotation
 
 from railmodel.model import exudyn_silent
-from railmodel.model.bodies import WHEELSET, place_on_track
+from railmodel.model.bodies import WHEELSET, nearest_rotation_vector, place_on_track
 from railmodel.model.train import GRAVITY, NEWTON_ABSOLUTE_TOLERANCE, build_train
 from railmodel.errors import SimulationError
 from railmodel.model.runner import solver_settings
@@ -346,11 +346,7 @@ def _settled_coordinates(mbs, model, wheelsets, track):
         shift = float(np.asarray(mbs.GetNodeOutput(node, exu.OutputVariableType.Coordinates))[:3] @ rotation[:, 0])
         settled, turned = place_on_track(track, s + shift, body.span, body.z)  # as train.build_train places it
         reference = np.asarray(mbs.GetNodeParameter(node, "referenceCoordinates"), float)[3:]
-        rotvec = Rotation.from_matrix(turned).as_rotvec()
-        angle = np.linalg.norm(rotvec)
-        if angle > 0.0:  # the equivalent rotation vector (angle + 2 pi n about the same axis) nearest the reference
-            rotvec = min((rotvec * (1.0 + 2.0 * np.pi * n / angle) for n in (-1, 0, 1)),
-                         key=lambda r: np.linalg.norm(r - reference))
+        rotvec = nearest_rotation_vector(Rotation.from_matrix(turned).as_rotvec(), reference)
         out[(vm.index,) + key] = np.concatenate([settled - position, rotvec - reference])
     return out
 

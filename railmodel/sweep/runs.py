@@ -8,6 +8,7 @@ from pathlib import Path
 
 from railmodel.config.schema import KMH
 from railmodel.files import atomic_path
+from railmodel.scenario import effort_overrides
 from railmodel.sweep.grid import case_name, run_key
 
 #: per-patch outputs kept in a sweep's run files (the tread / flange share of the load); the others are
@@ -21,17 +22,6 @@ def train_efforts(scenario_path):
     from railmodel.config import load_scenario
 
     return frozenset(load_scenario(scenario_path).train.efforts)
-
-
-def effort_overrides(efforts, coefficient):
-    """Scenario overrides that set the train's effort coefficient: braking, or traction for a pushing train.
-
-    ``efforts``: the effort kinds of the train's vehicles (:func:`train_efforts`).
-    """
-    kinds = {e for e in efforts if e != "none"}
-    if kinds == {"traction"}:
-        return {"traction_coefficient": coefficient}
-    return {"braking_coefficient": coefficient}
 
 
 def load_run_scenario(scenario_path, speed_kmh, braking, coupler):
