@@ -287,7 +287,8 @@ def contact_setup(setup, shift_max=None, plain_rails=False):
     common = dict(inclination=track.rail_inclination, gauge=track.gauge, flange_back=ws.flange_back_distance,
                   wheel_radius=ws.nominal_wheel_radius)
     material = ContactMaterial(friction=setup.scenario.wheel_rail_friction,
-                               damping=setup.scenario.simulation.contact_damping)
+                               damping=setup.scenario.simulation.contact_damping,
+                               normal_contact=setup.scenario.simulation.normal_contact)
     if setup.track.turnout is None or plain_rails:
         table = build_contact_table([WheelRailPair(wheel, rail, **common)], [0.0], shift_max=shift_max,
                                     E_star=material.contact_modulus)

@@ -450,6 +450,10 @@ class Simulation(Strict):
     effort_start: EffortStart
     settling_time: NonNegative  # s at the start recorded but not evaluated (start-up transient)
     contact_damping: NonNegative  # s/m, Hunt-Crossley factor of the wheel-rail normal contact
+    # normal contact model (railmodel.contact.wheelset.ContactMaterial): a Hertz ellipse per zone of the
+    # contact table, or Kik-Piotrowski's strip-wise patches for conformal contact (docs/method.md section 3).
+    # Optional: without it, hertz.
+    normal_contact: Literal["hertz", "kik_piotrowski"] = "hertz"
     track_model: Literal["rigid", "co_running"]  # co_running: the track file's support under each wheelset
     y_q_window: NonNegative  # s, minimum duration of a counted Y/Q peak (the 50 ms rule)
     derailment: DerailmentLimits

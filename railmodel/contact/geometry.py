@@ -570,6 +570,81 @@ def region_zones(placed, shift, yaw, roll, height):
     return zones
 
 
+#: width of a wheel strip along the wheel profile's surface, m: the lateral resolution of the
+#: strip-wise (Kik-Piotrowski) normal contact; a flange patch (2-4 mm half-width) spans 8-16 strips
+STRIP_WIDTH = 5e-4
+
+#: fields of a wheel strip (:func:`wheel_strips`), in the order of the last axis of its array
+STRIP_FIELDS = (
+    "y_wheel",  # strip centre in the wheel profile's own lateral coordinate, m
+    "arm",  # lateral distance of the strip centre from the wheelset centre at zero roll, m
+    "radius",  # distance of the strip centre from the wheel axis (rolling radius), m
+    "angle",  # slope angle of the wheel surface, rad, positive towards the flange
+    "long_radius",  # radius of curvature in the rolling direction, r / cos(angle) (Meusnier), m
+    "flange",  # 1 in the flange region (y_wheel < pair.flange_root), 0 in the tread region
+)
+
+
+def wheel_strips(placed, width=STRIP_WIDTH):
+    """Fixed strips of the wheel profile, of equal width along its surface, from the flange tip to the field side.
+
+    A strip is a part of the wheel: its position, rolling radius and slope
+    do not depend on the wheelset's pose, only its gap to the rail does
+    (:func:`strip_gaps`). The back of the flange (beyond its tip) never
+    meets the rail head and has no strips.
+
+    Parameters
+    ----------
+    placed : PlacedSide
+    width : float
+        Strip width along the profile's surface, m.
+
+    Returns
+    -------
+    ndarray, shape (n, len(STRIP_FIELDS))
+        The fields :data:`STRIP_FIELDS` of each strip.
+    """
+    y, z, dz = placed.wheel_y, placed.wheel_z, placed.wheel_dz
+    tip = int(np.argmin(z))  # the flange tip: the largest radius
+    y, z, dz = y[tip:], z[tip:], dz[tip:]
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(y), np.diff(z)))])
+    centres = (np.arange(int(arc[-1] / width)) + 0.5) * width
+    yw = np.interp(centres, arc, y)
+    pair = placed.pair
+    radius = pair.wheel_radius - np.interp(yw, y, z)
+    angle = np.arctan(np.interp(yw, y, dz))
+    return np.stack([yw, placed.wheel_offset + yw, radius, angle, radius / np.cos(angle),
+                     (yw < pair.flange_root).astype(float)], axis=-1)
+
+
+def strip_gaps(placed, strips, shift, roll, height):
+    """Vertical gap between each wheel strip and the rail, wheelset without yaw, in one side frame.
+
+    Parameters
+    ----------
+    placed : PlacedSide
+    strips : ndarray
+        From :func:`wheel_strips`.
+    shift, roll : float
+        Lateral shift (m) and roll (rad) seen in this side frame.
+    height : float
+        Height of the axle centre above the nominal running-circle plane, m.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Wheel height minus rail height under each strip centre, m (negative:
+        overlap); ``nan`` where the strip is not over the rail.
+    """
+    a, r = strips[:, 1], strips[:, 2]
+    cr, sr = np.cos(roll), np.sin(roll)
+    Y = a * cr + r * sr + shift
+    Z = a * sr - r * cr + height + placed.pair.wheel_radius
+    gap = Z - np.interp(Y, placed.rail_Y, placed.rail_Z)
+    gap[(Y < placed.rail_Y[0]) | (Y > placed.rail_Y[-1])] = np.nan
+    return gap
+
+
 def side_poses(shift, yaw, roll):
     """The pose as seen in the left and the right side frame."""
     return ((shift, yaw, roll), (-shift, -yaw, -roll))

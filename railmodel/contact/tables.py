@@ -55,7 +55,8 @@ from tqdm import tqdm
 import railmodel
 import railmodel.contact.geometry as geometry  # the modules, not the package (no import cycle)
 import railmodel.contact.hertz as hertz
-from railmodel.contact.geometry import ContactGeometryError, place_pair, region_zones, rigid_contact, side_poses
+from railmodel.contact.geometry import (ContactGeometryError, place_pair, region_zones, rigid_contact, side_poses,
+                                        strip_gaps, wheel_strips)
 from railmodel.contact.hertz import hertz_constants
 from railmodel.files import atomic_path, cache_root, code_of
 
@@ -105,6 +106,14 @@ class ContactTable:
         Contact modulus the Hertz constants were computed with, Pa.
     description : str
         Profiles and parameters the table was built for.
+    strips : ndarray, shape (n, len(STRIP_FIELDS))
+        The wheel's strips (:func:`railmodel.contact.geometry.wheel_strips`),
+        the same on both wheels.
+    strip_gap : ndarray, shape (ns, ny, 2, n)
+        Per station, shift and side: the vertical gap of each strip at the
+        rigid-contact state, m (:data:`NO_CONTACT_GAP` where the strip is not
+        over the rail), for the strip-wise normal contact
+        (:mod:`railmodel.contact.kik_piotrowski`).
     """
 
     shift: np.ndarray
@@ -114,7 +123,9 @@ class ContactTable:
     zones: np.ndarray
     wheel_radius: float
     E_star: float
-    description: str = ""
+    description: str
+    strips: np.ndarray
+    strip_gap: np.ndarray
 
     def field(self, name):
         """One field of every zone: array (ns, ny, 2, 2)."""
@@ -127,6 +138,10 @@ class ContactTable:
             np.ascontiguousarray(self.station), np.ascontiguousarray(self.roll),
             np.ascontiguousarray(self.height), np.ascontiguousarray(self.zones),
         )
+
+    def strip_arrays(self):
+        """The strip arrays the compiled kernels take: strips, strip_gap."""
+        return np.ascontiguousarray(self.strips), np.ascontiguousarray(self.strip_gap)
 
 
 def _fill_empty(zones):
@@ -213,17 +228,19 @@ def build_contact_table(pairs, stations=None, shift_max=0.015, shift_step=1e-4,
         with np.load(path, allow_pickle=False) as f:
             return ContactTable(
                 f["shift"], f["station"], f["roll"], f["height"], f["zones"],
-                float(f["wheel_radius"]), float(f["E_star"]), str(f["description"]),
+                float(f["wheel_radius"]), float(f["E_star"]), str(f["description"]), f["strips"], f["strip_gap"],
             )
     ns, ny = len(pairs), len(shift)
+    strips = wheel_strips(place_pair(pairs[0])[0])  # the wheel is the same at every station
     roll = np.empty((ns, ny))
     height = np.empty((ns, ny))
     zones = np.empty((ns, ny, 2, 2, len(TABLE_FIELDS)))
+    strip_gap = np.empty((ns, ny, 2, len(strips)))
     centre = n
     with tqdm(total=ns * ny, desc=f"contact table, {ns} station{'s' if ns > 1 else ''}", unit="pose",
               leave=False, disable=None) as bar:  # shown on a terminal only
-        for s, station in _stations(pairs, shift):
-            roll[s], height[s], zones[s] = station
+        for s, station in _stations(pairs, shift, strips):
+            roll[s], height[s], zones[s], strip_gap[s] = station
             bar.update(ny)
             if not np.isfinite(roll[s, centre]):
                 raise ContactGeometryError(
@@ -237,6 +254,7 @@ def build_contact_table(pairs, stations=None, shift_max=0.015, shift_step=1e-4,
     half = min(centre - lo, hi - 1 - centre)
     cut = slice(centre - half, centre + half + 1)
     shift, roll, height, zones = shift[cut], roll[:, cut], height[:, cut], zones[:, cut]
+    strip_gap = np.where(np.isfinite(strip_gap[:, cut]), strip_gap[:, cut], NO_CONTACT_GAP)
     _fill_empty(zones)
     zones[..., FIELD["curvature_lat"]] = np.maximum(zones[..., FIELD["curvature_lat"]], MIN_CURVATURE)
     k, ca, cb = hertz_constants(zones[..., FIELD["curvature_long"]],
@@ -248,21 +266,27 @@ def build_contact_table(pairs, stations=None, shift_max=0.015, shift_step=1e-4,
         f"{f'1:{1 / p0.inclination:g}' if p0.inclination > 0 else 'upright'}, gauge {p0.gauge * 1e3:.1f} mm, flange back "
         f"{p0.flange_back * 1e3:.1f} mm, r0 {p0.wheel_radius * 1e3:.1f} mm"
     )
-    table = ContactTable(shift, stations, roll, height, zones, p0.wheel_radius, float(E_star), description)
+    table = ContactTable(shift, stations, roll, height, zones, p0.wheel_radius, float(E_star), description,
+                         strips, strip_gap)
     if cache:
         path.parent.mkdir(parents=True, exist_ok=True)
         with atomic_path(path) as tmp, open(tmp, "wb") as f:  # a file object: savez adds no suffix
             np.savez(f, shift=shift, station=stations, roll=roll, height=height, zones=zones,
-                     wheel_radius=p0.wheel_radius, E_star=E_star, description=description)
+                     wheel_radius=p0.wheel_radius, E_star=E_star, description=description, strips=strips,
+                     strip_gap=strip_gap)
     return table
 
 
-def _station(pair, shift):
-    """Roll, height (ny,) and zone fields (ny, 2, 2, fields) of one station; NaN where no contact."""
+def _station(pair, shift, strips):
+    """Roll, height (ny,), zone fields (ny, 2, 2, fields) and strip gaps (ny, 2, strips) of one station.
+
+    NaN where the wheelset finds no contact.
+    """
     ny = len(shift)
     roll = np.full(ny, np.nan)
     height = np.full(ny, np.nan)
     zones = np.full((ny, 2, 2, len(TABLE_FIELDS)), np.nan)
+    strip_gap = np.full((ny, 2, len(strips)), np.nan)
     placed = place_pair(pair)
     for i, y in enumerate(shift):
         # the roll of the previous shifts, extrapolated, starts the search
@@ -270,15 +294,18 @@ def _station(pair, shift):
                  roll[i - 1] if i > 0 and np.isfinite(roll[i - 1]) else None)
         try:
             r, h = rigid_contact(placed, y, 0.0, roll_guess=guess)
-            sides = [region_zones(placed[side], *pose, h) for side, pose in enumerate(side_poses(y, 0.0, r))]
+            poses = side_poses(y, 0.0, r)
+            sides = [region_zones(placed[side], *pose, h) for side, pose in enumerate(poses)]
         except ContactGeometryError:
             continue
         roll[i], height[i] = r, h
+        for side, (s, _, r_side) in enumerate(poses):
+            strip_gap[i, side] = strip_gaps(placed[side], strips, s, r_side, h)
         for side, both in enumerate(sides):
             for slot, zone in enumerate(both):
                 if zone is not None:
                     zones[i, side, slot, :9] = [zone[name] for name in TABLE_FIELDS[:9]]
-    return roll, height, zones
+    return roll, height, zones, strip_gap
 
 
 #: a table of at least this many poses (about 2 ms each) is built on all the processors the machine offers
@@ -296,8 +323,8 @@ def table_workers():
     return int(value)
 
 
-def _stations(pairs, shift):
-    """``(index, _station(pair, shift))`` for every station, in the order they finish.
+def _stations(pairs, shift, strips):
+    """``(index, _station(pair, shift, strips))`` for every station, in the order they finish.
 
     The stations are independent. A large table spreads them over
     :func:`table_workers` processes; the result does not depend on it. Not in
@@ -306,7 +333,7 @@ def _stations(pairs, shift):
     workers = min(len(pairs), table_workers())
     if workers < 2 or len(pairs) * len(shift) < PARALLEL_POSES or multiprocessing.current_process().daemon:
         for s, pair in enumerate(pairs):
-            yield s, _station(pair, shift)
+            yield s, _station(pair, shift, strips)
         return
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
         # a spawned worker imports the caller's __main__ unless told otherwise: it needs railmodel
@@ -314,19 +341,42 @@ def _stations(pairs, shift):
         main = sys.modules["__main__"]
         sys.modules["__main__"] = types.ModuleType("__main__")
         try:
-            futures = {pool.submit(_station, pair, shift): s for s, pair in enumerate(pairs)}
+            futures = {pool.submit(_station, pair, shift, strips): s for s, pair in enumerate(pairs)}
         finally:
             sys.modules["__main__"] = main
         for future in as_completed(futures):
             yield futures[future], future.result()
 
 
+@njit(inline="always")
+def table_weights_nb(station, ny, shift0, dshift, s, y):
+    """Bilinear weights of a table at track position ``s`` (stations, clamped at the ends) and shift ``y``
+    (uniform grid, clamped at the table's limits): ``i0, i1, j0, c00, c01, c10, c11``, the stations, the
+    first shift and the weights of (i0, j0), (i0, j0 + 1), (i1, j0), (i1, j0 + 1)."""
+    ns = station.size
+    if ns == 1 or s <= station[0]:
+        i0, ts = 0, 0.0
+    elif s >= station[ns - 1]:
+        i0, ts = ns - 1, 0.0
+    else:
+        i0 = np.searchsorted(station, s) - 1
+        ts = (s - station[i0]) / (station[i0 + 1] - station[i0])
+    i1 = min(i0 + 1, ns - 1)
+    u = (y - shift0) / dshift
+    if u < 0.0:
+        u = 0.0
+    elif u > ny - 1:
+        u = ny - 1.0
+    j0 = min(int(u), ny - 2)
+    ty = u - j0
+    return i0, i1, j0, (1.0 - ts) * (1.0 - ty), (1.0 - ts) * ty, ts * (1.0 - ty), ts * ty
+
+
 @njit(cache=True)
 def table_point_nb(shift0, dshift, station, roll, height, zones, s, y, out):
     """Interpolate a contact table at one track position and lateral shift (compiled kernel).
 
-    Bilinear in track position ``s`` (stations, clamped at the ends) and
-    lateral shift ``y`` (uniform grid, clamped at the table's limits).
+    Bilinear in track position ``s`` and lateral shift ``y`` (:func:`table_weights_nb`).
 
     Parameters
     ----------
@@ -344,27 +394,7 @@ def table_point_nb(shift0, dshift, station, roll, height, zones, s, y, out):
     roll, height : float
         Rigid-contact roll (rad) and axle height (m).
     """
-    ns = station.size
-    ny = roll.shape[1]
-    if ns == 1 or s <= station[0]:
-        i0, ts = 0, 0.0
-    elif s >= station[ns - 1]:
-        i0, ts = ns - 1, 0.0
-    else:
-        i0 = np.searchsorted(station, s) - 1
-        ts = (s - station[i0]) / (station[i0 + 1] - station[i0])
-    i1 = min(i0 + 1, ns - 1)
-    u = (y - shift0) / dshift
-    if u < 0.0:
-        u = 0.0
-    elif u > ny - 1:
-        u = ny - 1.0
-    j0 = min(int(u), ny - 2)
-    ty = u - j0
-    c00 = (1.0 - ts) * (1.0 - ty)
-    c01 = (1.0 - ts) * ty
-    c10 = ts * (1.0 - ty)
-    c11 = ts * ty
+    i0, i1, j0, c00, c01, c10, c11 = table_weights_nb(station, roll.shape[1], shift0, dshift, s, y)
     roll_i = (c00 * roll[i0, j0] + c01 * roll[i0, j0 + 1]
               + c10 * roll[i1, j0] + c11 * roll[i1, j0 + 1])
     height_i = (c00 * height[i0, j0] + c01 * height[i0, j0 + 1]

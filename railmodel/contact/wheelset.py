@@ -61,16 +61,21 @@ from scipy.optimize import brentq
 
 from railmodel.contact.fastsim import fastsim_patch_nb, march_lanes_nb, reduce_lanes_nb, setup_lanes_nb
 from railmodel.contact.fields import PATCH_FIELDS
-from railmodel.contact.geometry import place_pair, wheelset_contact
+from railmodel.contact.geometry import STRIP_FIELDS, STRIP_WIDTH, place_pair, wheelset_contact
 from railmodel.contact.hertz import contact_modulus, hertz_constants
 from railmodel.contact.kalker import kalker_coefficients_nb
+from railmodel.contact.kik_piotrowski import VIRTUAL_PENETRATION, kernel_table, patch_normal_force_nb
 from railmodel.contact.tables import FIELD as TF
-from railmodel.contact.tables import TABLE_FIELDS, table_point_nb
+from railmodel.contact.tables import TABLE_FIELDS, table_point_nb, table_weights_nb
 from railmodel.errors import RailmodelError
 
 #: number of per-patch output fields (names, units and meanings: railmodel.contact.fields)
 N_PATCH_FIELDS = len(PATCH_FIELDS)
 PF = {name: i for i, name in enumerate(PATCH_FIELDS)}
+STRIP_FIELD = {name: i for i, name in enumerate(STRIP_FIELDS)}
+
+#: the normal contact models of :class:`ContactMaterial`, in the order of their code in the law's parameters
+NORMAL_CONTACT = ("hertz", "kik_piotrowski")
 
 #: production FASTSIM grid (elements per strip, strips): the grid of the
 #: Exudyn probe (docs/performance.md); Fy/(mu N) of the Vollebregt reference
@@ -97,6 +102,13 @@ class ContactMaterial:
         Creepages are divided by ``max(|v_x|, min_speed)``, m/s.
     grid : tuple of int
         FASTSIM grid (elements per strip, strips).
+    normal_contact : {"hertz", "kik_piotrowski"}
+        Normal contact model: one Hertz ellipse per zone of the contact table
+        (multi-Hertzian), or the strip-wise non-Hertzian patches of
+        :mod:`railmodel.contact.kik_piotrowski` (conformal contact: worn
+        switches, flange roots).
+    virtual_penetration : float
+        Kik-Piotrowski's virtual penetration share eps, - (0.55, Piotrowski & Kik 2008).
     """
 
     youngs_modulus: float = 210e9
@@ -105,6 +117,14 @@ class ContactMaterial:
     damping: float = 1.0
     min_speed: float = 0.1
     grid: tuple = FASTSIM_GRID
+    normal_contact: str = "hertz"
+    virtual_penetration: float = VIRTUAL_PENETRATION
+
+    def __post_init__(self):
+        if self.normal_contact not in NORMAL_CONTACT:
+            raise RailmodelError(f"normal_contact = {self.normal_contact!r}: expected one of {NORMAL_CONTACT}")
+        if not 0.0 < self.virtual_penetration < 1.0:
+            raise RailmodelError(f"virtual_penetration = {self.virtual_penetration}: expected a share in (0, 1)")
 
     @property
     def shear_modulus(self):
@@ -128,8 +148,10 @@ def law_params(table, material):
     Returns
     -------
     tuple
-        Table arrays, material vector ``(r0, G, nu, mu, alpha, v_min)``, FASTSIM
-        grid and work arrays.
+        Table arrays, material vector ``(r0, G, nu, mu, alpha, v_min, model, eps)``
+        (``model`` the index in :data:`NORMAL_CONTACT`), FASTSIM grid, work
+        arrays, and the strips' arrays: strips, strip gaps, the tabulated G
+        of :mod:`railmodel.contact.kik_piotrowski` and their work arrays.
     """
     if abs(table.E_star - material.contact_modulus) > 1e-6 * table.E_star:
         raise RailmodelError(
@@ -139,15 +161,21 @@ def law_params(table, material):
     m = np.array([
         table.wheel_radius, material.shear_modulus, material.poisson_ratio,
         material.friction, material.damping, material.min_speed,
+        NORMAL_CONTACT.index(material.normal_contact), material.virtual_penetration, STRIP_WIDTH,
     ])
     grid = np.array(material.grid, dtype=np.int64)
     # work arrays of the kernel (interpolated zones, contact point, the patches' FASTSIM lanes and their
     # kinematics): one params tuple per thread if the law is ever called in parallel
-    slots = 2 * table.zones.shape[3]
+    slots = 2 * max(table.zones.shape[3], MAX_RUNS)
     work = (np.empty((2, table.zones.shape[3], len(TABLE_FIELDS))), np.empty(3),
             np.empty((9, slots * int(grid[1]))), np.empty((slots, N_PATCH_KINEMATICS)), np.empty((slots, 3)),
             np.empty(slots, dtype=np.int64))
-    return table.kernel_arrays() + (m, grid) + work
+    n = len(table.strips)
+    angle = table.strips[:, STRIP_FIELD["angle"]]
+    trig = np.ascontiguousarray(np.stack([np.cos(angle), np.sin(angle)], axis=-1))
+    strip_work = (np.empty(n), np.empty(n), np.empty(n), trig, np.zeros((slots, 2), dtype=np.int64),
+                  np.empty((slots, N_PATCH_FIELDS)))
+    return table.kernel_arrays() + (m, grid) + work + table.strip_arrays() + kernel_table() + strip_work
 
 
 # None of these kernels is cached on its own: they are inlined into the kernels that call them (the contact
@@ -158,13 +186,12 @@ N_PATCH_KINEMATICS = 10
 
 
 @njit(inline="always")
-def patch_normal_nb(side, delta, gamma, r, k, ca, cb, v, w, speed, alpha, rec, kin):
-    """Creepages, normal force and ellipse of one Hertz patch (the part of :func:`patch_force_nb` before FASTSIM).
+def patch_kinematics_nb(side, gamma, r, v, w, speed, delta, rec, kin):
+    """Creepages and patch axes at a contact point; returns the rate of approach ``-v_P . n``, m/s.
 
-    Writes the patch's kinematic fields into ``rec`` (all of its fields,
-    zero, without contact) and into ``kin`` (:data:`N_PATCH_KINEMATICS`)
-    N, a, b, xi, eta, spin, y1, y2, n1, n2. Returns True if the patch is
-    loaded.
+    Writes the creepages and the penetration ``delta`` into ``rec``, and
+    xi, eta, spin, y1, y2, n1, n2 into ``kin[3:10]``
+    (:data:`N_PATCH_KINEMATICS`).
     """
     sg = 1.0 if side == 0 else -1.0
     sgam, cgam = math.sin(gamma), math.cos(gamma)
@@ -180,17 +207,36 @@ def patch_normal_nb(side, delta, gamma, r, k, ca, cb, v, w, speed, alpha, rec, k
     rec[PF_CREEPAGE_LAT] = eta
     rec[PF_SPIN] = spin
     rec[PF_PENETRATION] = delta
+    kin[3], kin[4], kin[5] = xi, eta, spin
+    kin[6], kin[7], kin[8], kin[9] = y1, y2, n1, n2
+    return -(vp1 * n1 + vp2 * n2)
+
+
+@njit(inline="always")
+def unloaded_nb(rec):
+    """Zero the force fields of a patch without contact."""
+    for f in (PF_NORMAL, PF_CREEP_LONG, PF_CREEP_LAT, PF_Y, PF_Q, PF_A, PF_B, PF_P0, PF_MZ):
+        rec[f] = 0.0
+
+
+@njit(inline="always")
+def patch_normal_nb(side, delta, gamma, r, k, ca, cb, v, w, speed, alpha, rec, kin):
+    """Creepages, normal force and ellipse of one Hertz patch (the part of :func:`patch_force_nb` before FASTSIM).
+
+    Writes the patch's kinematic fields into ``rec`` (all of its fields,
+    zero, without contact) and into ``kin`` (:data:`N_PATCH_KINEMATICS`)
+    N, a, b, xi, eta, spin, y1, y2, n1, n2. Returns True if the patch is
+    loaded.
+    """
+    rate = patch_kinematics_nb(side, gamma, r, v, w, speed, delta, rec, kin)
     if delta <= 0.0:
-        for f in (PF_NORMAL, PF_CREEP_LONG, PF_CREEP_LAT, PF_Y, PF_Q, PF_A, PF_B, PF_P0, PF_MZ):
-            rec[f] = 0.0
+        unloaded_nb(rec)
         return False
-    rate = -(vp1 * n1 + vp2 * n2)
     sd = math.sqrt(delta)
     N = k * delta * sd * (1.0 + alpha * rate)
     if N < 0.0:
         N = 0.0
-    kin[0], kin[1], kin[2], kin[3], kin[4], kin[5] = N, ca * sd, cb * sd, xi, eta, spin
-    kin[6], kin[7], kin[8], kin[9] = y1, y2, n1, n2
+    kin[0], kin[1], kin[2] = N, ca * sd, cb * sd
     return True
 
 
@@ -278,47 +324,24 @@ TF_GAMMA, TF_R, TF_K, TF_CA, TF_CB = (TF["contact_angle"], TF["rolling_radius"],
                                       TF["hertz_ca"], TF["hertz_cb"])
 
 
+#: patches (runs of strips) per wheel of the Kik-Piotrowski law; a further run joins the last one
+MAX_RUNS = 3
+#: a strip whose table gap exceeds this cannot reach the rail by the wheelset's motion away from the table
+#: state (elastic approach, roll and yaw: well under 1 mm), m
+STRIP_REACH = 3e-3
+
+
 @njit(inline="always")
-def contact_law(params, k, s, curvature, cant, lateral, vertical, A, v, w, force, moment, patches):
-    """Wheel-rail forces of one wheelset from its contact table (compiled contact law).
+def hertz_patches_nb(params, lateral, height, height0, roll, roll0, yaw, v, w, speed, vertical, patches):
+    """The Hertz patches of one wheelset (one per zone slot of the table): normal forces and FASTSIM lanes.
 
-    Signature of the contact-law interface of :mod:`railmodel.model.contact_object`.
-
-    Parameters
-    ----------
-    params : tuple
-        From :func:`law_params`.
-    k : int
-        Wheelset index (unused: all wheelsets share the table).
-    s : float
-        Track position, m (selects the profile stations of the table).
-    curvature, cant : float
-        Track curvature (1/m) and cant (rad) at the foot point (unused: the
-        pose is given in the canted track frame).
-    lateral, vertical : float
-        Wheelset centre in the canted track frame, m (left, up; ``vertical``
-        is measured from the plane of the rail tops, ``r0`` when centred).
-    A : ndarray (3, 3)
-        Wheelset orientation in track axes (columns: wheelset axes).
-    v, w : ndarray (3,)
-        Velocity and angular velocity of the wheelset, track axes.
-    force, moment : ndarray (3,)
-        Output: resultant force of the rails on the wheelset and its moment
-        about the wheelset centre, track axes, N and N m.
-    patches : ndarray (2, 2, N_PATCH_FIELDS)
-        Output per side and zone slot (:data:`PATCH_FIELDS`).
+    Returns the number of loaded patches, whose kinematics, points and slots
+    are in the work arrays of ``params`` (:func:`contact_law`).
     """
-    shift0, dshift, station, roll_t, height_t, zones_t, m, grid, z, r, lanes, kin, points, which = params
-    r0, G, nu, mu, alpha, vmin = m[0], m[1], m[2], m[3], m[4], m[5]
+    z, r, lanes, kin, points, which = params[8:14]
+    m, grid = params[6], params[7]
+    G, nu, mu, alpha = m[1], m[2], m[3], m[4]
     nx, ny = grid[0], grid[1]
-    yaw = math.atan2(-A[0, 1], math.sqrt(A[1, 1] ** 2 + A[2, 1] ** 2))
-    roll = math.atan2(A[2, 1], A[1, 1])
-    height = vertical - r0
-    roll0, height0 = table_point_nb(shift0, dshift, station, roll_t, height_t, zones_t, s, lateral, z)
-    speed = max(abs(v[0]), vmin)
-    for i in range(3):
-        force[i] = 0.0
-        moment[i] = 0.0
     loaded = 0  # patches in contact: their FASTSIM strips lie side by side in ``lanes``
     for side in range(2):
         sg = 1.0 if side == 0 else -1.0
@@ -350,14 +373,205 @@ def contact_law(params, k, s, curvature, cant, lateral, vertical, A, v, w, force
                 points[q, 0], points[q, 1], points[q, 2] = r[0], r[1], r[2]
                 which[q] = side * z.shape[1] + slot
                 loaded += 1
-    if loaded == 0:
-        return
-    # FASTSIM for the wheelset's loaded patches at once: their strips march side by side (SIMD lanes)
-    march_lanes_nb(lanes, nx, loaded * ny)
+    return loaded
+
+
+@njit(inline="always")
+def strip_patches_nb(params, s, lateral, height, height0, roll, roll0, yaw, v, w, speed, patches):
+    """The Kik-Piotrowski patches of one wheelset (:mod:`railmodel.contact.kik_piotrowski`).
+
+    Each wheel's strips get their gap from the table and the wheelset's
+    motion away from the table state (as a zone's, module docstring), their
+    overlapping runs are the patches (at most :data:`MAX_RUNS` per wheel),
+    each with its normal force (the vector sum of its strips' forces, each
+    normal to its strip) and the FASTSIM lanes of its equivalent ellipse
+    (same area, the run's width) at the force-weighted mean of its strips'
+    points. Returns the number of loaded patches;
+    their records are in the run records of ``params``, their slots (the
+    wheel region holding most of their force) in ``which``.
+    """
+    (shift0, dshift, station, roll_t, height_t, zones_t, m, grid, z, r, lanes, kin, points, which,
+     strips, strip_gap, log_a0, step, values, pen, share, half_length, trig, runs, run_recs) = params
+    G, nu, mu, alpha, eps, width = m[1], m[2], m[3], m[4], m[7], m[8]
+    E_star = G / (1.0 - nu)  # E / (2 (1 - nu^2)) with G = E / (2 (1 + nu))
+    nx, ny = grid[0], grid[1]
+    n = strips.shape[0]
+    i0, i1, j0, c00, c01, c10, c11 = table_weights_nb(station, roll_t.shape[1], shift0, dshift, s, lateral)
+    loaded = 0
+    for side in range(2):
+        sg = 1.0 if side == 0 else -1.0
+        rs = sg * roll
+        droll = rs - sg * roll0
+        crs, srs = math.cos(rs), math.sin(rs)
+        for j in range(n):
+            f = (c00 * strip_gap[i0, j0, side, j] + c01 * strip_gap[i0, j0 + 1, side, j]
+                 + c10 * strip_gap[i1, j0, side, j] + c11 * strip_gap[i1, j0 + 1, side, j])
+            if f > STRIP_REACH:
+                pen[j] = -1.0
+                continue
+            ca = trig[j, 0] * crs - trig[j, 1] * srs
+            ta = (trig[j, 1] * crs + trig[j, 0] * srs) / ca
+            c = strips[j, 1] * crs + strips[j, 2] * srs - strips[j, 2] * ta
+            pen[j] = -(f + (height - height0) + c * (droll + 0.5 * ta * yaw * yaw)) * ca
+        j = 0
+        first = loaded
+        while j < n:
+            if pen[j] <= 0.0:
+                j += 1
+                continue
+            start = j
+            while j < n and pen[j] > 0.0:
+                j += 1
+            if loaded - first == MAX_RUNS:  # a further run joins the last one
+                start = runs[loaded - 1, 0]
+                loaded -= 1
+            runs[loaded, 0], runs[loaded, 1] = start, j
+            loaded += 1
+        # each run's normal force and its FASTSIM lanes; runs without load are dropped
+        q = first
+        for k in range(first, loaded):
+            start, end = int(runs[k, 0]), int(runs[k, 1])
+            N0, delta, x_max, half_width, area = patch_normal_force_nb(
+                pen, strips[:, 4], start, end, width, eps, E_star, log_a0, step, values, share, half_length)
+            if N0 <= 0.0:
+                continue
+            sin_sum = cos_sum = dY = dZ = c_lead = y_wheel = flange = 0.0
+            for jj in range(start, end):
+                wj = share[jj]
+                if wj == 0.0:
+                    continue
+                ang = strips[jj, 3] + rs
+                dYj = strips[jj, 1] * crs + strips[jj, 2] * srs
+                sin_sum += wj * math.sin(ang)
+                cos_sum += wj * math.cos(ang)
+                dY += wj * dYj
+                dZ += wj * (strips[jj, 1] * srs - strips[jj, 2] * crs)
+                c_lead += wj * (dYj - strips[jj, 2] * math.tan(ang))
+                y_wheel += wj * strips[jj, 0]
+                flange += wj * strips[jj, 5]
+            # the strips' normal forces summed as vectors: the patch's direction and its resultant
+            gamma = math.atan2(sin_sum, cos_sum)
+            N0 *= math.sqrt(sin_sum * sin_sum + cos_sum * cos_sum)
+            slot = 1 if flange > 0.5 else 0
+            r[0] = -sg * yaw * c_lead
+            r[1] = sg * dY
+            r[2] = dZ + 0.5 * delta / math.cos(gamma)  # midway between wheel and rail surface
+            rec = run_recs[q]
+            rec[PF_X] = r[0]
+            rec[PF_YC] = sg * dY + lateral
+            rec[PF_YW] = y_wheel
+            rec[PF_YR] = z[side, slot, TF_YR]  # the rail coordinate of the region's zone (output only)
+            rec[PF_GAMMA] = gamma
+            rate = patch_kinematics_nb(side, gamma, r, v, w, speed, delta, rec, kin[q])
+            N = N0 * (1.0 + alpha * rate)
+            if N <= 0.0:
+                continue
+            a_e = area / (math.pi * half_width)
+            kin[q, 0], kin[q, 1], kin[q, 2] = N, a_e, half_width
+            c11_, c22, c23 = kalker_coefficients_nb(a_e / half_width, nu)
+            setup_lanes_nb(lanes, q * ny, a_e, half_width, N, kin[q, 3], kin[q, 4], kin[q, 5], G, mu, c11_, c22,
+                           c23, nx, ny)
+            points[q, 0], points[q, 1], points[q, 2] = r[0], r[1], r[2]
+            which[q] = side * z.shape[1] + slot
+            q += 1
+        loaded = q
+    return loaded
+
+
+@njit(inline="always")
+def merge_runs_nb(params, loaded, patches):
+    """The records of the Kik-Piotrowski patches in their wheel's slots: the strongest patch's fields,
+    the forces of all patches in the slot summed; a slot without a patch has no force."""
+    z, which, run_recs = params[8], params[13], params[24]
+    for side in range(2):
+        sg = 1.0 if side == 0 else -1.0
+        for slot in range(z.shape[1]):
+            rec = patches[side, slot]
+            best = -1
+            for q in range(loaded):
+                if which[q] == side * z.shape[1] + slot and (best < 0 or run_recs[q, PF_NORMAL] >
+                                                            run_recs[best, PF_NORMAL]):
+                    best = q
+            if best < 0:
+                zf = z[side, slot]
+                for f in range(rec.size):
+                    rec[f] = 0.0
+                rec[PF_YC] = sg * zf[TF_YC]
+                rec[PF_YW] = zf[TF_YW]
+                rec[PF_YR] = zf[TF_YR]
+                rec[PF_GAMMA] = zf[TF_GAMMA]
+                rec[PF_PENETRATION] = -zf[TF_GAP] * math.cos(zf[TF_GAMMA])
+                continue
+            for f in range(rec.size):
+                rec[f] = run_recs[best, f]
+            for q in range(loaded):
+                if q != best and which[q] == side * z.shape[1] + slot:
+                    for f in (PF_NORMAL, PF_CREEP_LONG, PF_CREEP_LAT, PF_Y, PF_Q, PF_MZ):
+                        rec[f] += run_recs[q, f]
+
+
+@njit(inline="always")
+def contact_law(params, k, s, curvature, cant, lateral, vertical, A, v, w, force, moment, patches):
+    """Wheel-rail forces of one wheelset from its contact table (compiled contact law).
+
+    Signature of the contact-law interface of :mod:`railmodel.model.contact_object`.
+    The normal contact is the material's (:class:`ContactMaterial`): a Hertz
+    ellipse per zone (:func:`hertz_patches_nb`) or the Kik-Piotrowski patches
+    of the wheel's strips (:func:`strip_patches_nb`); the tangential contact
+    is FASTSIM on every loaded patch, their strips marched side by side.
+
+    Parameters
+    ----------
+    params : tuple
+        From :func:`law_params`.
+    k : int
+        Wheelset index (unused: all wheelsets share the table).
+    s : float
+        Track position, m (selects the profile stations of the table).
+    curvature, cant : float
+        Track curvature (1/m) and cant (rad) at the foot point (unused: the
+        pose is given in the canted track frame).
+    lateral, vertical : float
+        Wheelset centre in the canted track frame, m (left, up; ``vertical``
+        is measured from the plane of the rail tops, ``r0`` when centred).
+    A : ndarray (3, 3)
+        Wheelset orientation in track axes (columns: wheelset axes).
+    v, w : ndarray (3,)
+        Velocity and angular velocity of the wheelset, track axes.
+    force, moment : ndarray (3,)
+        Output: resultant force of the rails on the wheelset and its moment
+        about the wheelset centre, track axes, N and N m.
+    patches : ndarray (2, 2, N_PATCH_FIELDS)
+        Output per side and zone slot (:data:`PATCH_FIELDS`).
+    """
+    shift0, dshift, station, roll_t, height_t, zones_t, m, grid, z = params[:9]
+    lanes, kin, points, which, run_recs = params[10], params[11], params[12], params[13], params[24]
+    r0, vmin = m[0], m[5]
+    nx, ny = grid[0], grid[1]
+    yaw = math.atan2(-A[0, 1], math.sqrt(A[1, 1] ** 2 + A[2, 1] ** 2))
+    roll = math.atan2(A[2, 1], A[1, 1])
+    height = vertical - r0
+    roll0, height0 = table_point_nb(shift0, dshift, station, roll_t, height_t, zones_t, s, lateral, z)
+    speed = max(abs(v[0]), vmin)
+    for i in range(3):
+        force[i] = 0.0
+        moment[i] = 0.0
+    strips = m[6] != 0.0
+    if strips:
+        loaded = strip_patches_nb(params, s, lateral, height, height0, roll, roll0, yaw, v, w, speed, patches)
+    else:
+        loaded = hertz_patches_nb(params, lateral, height, height0, roll, roll0, yaw, v, w, speed, vertical,
+                                  patches)
+    if loaded > 0:
+        # FASTSIM for the wheelset's loaded patches at once: their strips march side by side (SIMD lanes)
+        march_lanes_nb(lanes, nx, loaded * ny)
     for q in range(loaded):
         side, slot = which[q] // z.shape[1], which[q] % z.shape[1]
         Fx, Fy, Mz = reduce_lanes_nb(lanes, q * ny, kin[q, 1], kin[q, 2], kin[q, 0], nx, ny)
-        patch_add_nb(side, points[q], kin[q], Fx, Fy, Mz, force, moment, patches[side, slot])
+        patch_add_nb(side, points[q], kin[q], Fx, Fy, Mz, force, moment,
+                     run_recs[q] if strips else patches[side, slot])
+    if strips:
+        merge_runs_nb(params, loaded, patches)
 
 
 @njit(cache=True)
