@@ -15,6 +15,7 @@ process.
 import os
 import shutil
 import tempfile
+import dataclasses
 import time
 from unittest import mock
 
@@ -144,7 +145,10 @@ def contact_benchmark(wheelsets=TRAIN_WHEELSETS, repeats=31, inner=200, material
     dict
         ``us_per_eval`` (median, microseconds per evaluation of all wheels),
         ``wheels``, ``grid``, ``patches_in_contact``, ``numpy_us_per_eval``,
-        ``speedup``, ``max_force_difference_N`` (compiled vs numpy), ``table``.
+        ``speedup``, ``max_force_difference_N`` (compiled vs numpy), ``table``,
+        and the same states with the Kik-Piotrowski normal contact:
+        ``kik_piotrowski_us_per_eval`` and ``kik_piotrowski_ratio`` (over the
+        multi-Hertzian law's time).
     """
     material = material or ContactMaterial()
     pair = WheelRailPair(load_profile("S1002"), load_profile("60E1"))
@@ -163,6 +167,14 @@ def contact_benchmark(wheelsets=TRAIN_WHEELSETS, repeats=31, inner=200, material
     t_np = _median_time(lambda: train_contact_numpy(table, material, s, lat, vert, A, v, w),
                         max(5, repeats // 4), max(1, inner // 50))
     in_contact = patches[..., 0] > 0
+    strip_params = law_params(table, dataclasses.replace(material, normal_contact="kik_piotrowski"))
+    strip_patches = np.zeros_like(patches)
+
+    def strips():
+        train_contact_nb(strip_params, s, lat, vert, A, v, w, force, moment, strip_patches)
+
+    strips()
+    t_kp = _median_time(strips, repeats, max(1, inner // 4))
     return {
         "us_per_eval": t_nb * 1e6,
         "wheels": 2 * wheelsets,
@@ -173,6 +185,8 @@ def contact_benchmark(wheelsets=TRAIN_WHEELSETS, repeats=31, inner=200, material
         "speedup": t_np / t_nb,
         "max_force_difference_N": float(np.abs(F_np - force).max()),
         "table": table.description,
+        "kik_piotrowski_us_per_eval": t_kp * 1e6,
+        "kik_piotrowski_ratio": t_kp / t_nb,
     }
 
 

@@ -32,6 +32,9 @@ simulation:                    # dynamic run (railmodel simulate)
                                # chatter in flange contact (lose contact, 0.5-2.8 MN impacts), 10 s/m (about
                                # half of critical for the wheelset on the contact stiffness) removes it
                                # (docs/performance.md)
+  normal_contact: kik_piotrowski  # hertz | kik_piotrowski: strip-wise non-Hertzian patches for the worn
+                               # switch's conformal contact; one Hertz ellipse per zone chattered there
+                               # (docs/validation.md, "The switch contact model")
   track_model: rigid           # rigid | co_running (the track file's support under each wheelset, docs/track_data.md)
   y_q_window: 0.05             # s, Y/Q peaks shorter than 50 ms are ignored (docs/method.md section 7)
   derailment:

@@ -15,6 +15,8 @@ def _contact(args):
               f"{res['grid'][0]} x {res['grid'][1]}")
         print(f"compiled: {res['us_per_eval']:.1f} us per evaluation (median); numpy "
               f"{res['numpy_us_per_eval']:.0f} us; speed-up {res['speedup']:.0f}x")
+        print(f"Kik-Piotrowski normal contact: {res['kik_piotrowski_us_per_eval']:.1f} us per evaluation, "
+              f"{res['kik_piotrowski_ratio']:.1f}x the multi-Hertzian law")
     return 0
 
 

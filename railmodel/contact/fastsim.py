@@ -74,7 +74,8 @@ from numba import njit
 
 from railmodel.contact.kalker import kalker_coefficients, kalker_coefficients_nb
 
-__all__ = ["fastsim_nb", "fastsim_patch_nb", "setup_lanes_nb", "march_lanes_nb", "reduce_lanes_nb", "fastsim",
+__all__ = ["fastsim_nb", "fastsim_patch_nb", "setup_lanes_nb", "march_lanes_nb", "reduce_lanes_nb",
+           "setup_strip_lane_nb", "reduce_strip_lane_nb", "fastsim",
            "fastsim_linear", "fastsim_numpy"]
 
 
@@ -165,6 +166,33 @@ def reduce_lanes_nb(work, lane0, a, b, N, nx, ny):
             fy += sfy[lane] * da
             mz += (ay * sxp[lane] - y * sfx[lane]) * da
     return fx, fy, mz
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
+def setup_strip_lane_nb(work, lane, x_half, width, N, xi, eta, phi, G, mu, a, b, C11, C22, C23, nx):
+    """Fill one lane with a strip of a non-elliptic patch (the strip-wise Kik-Piotrowski contact).
+
+    The strip, ``width`` wide, spans ``-x_half .. x_half`` and carries ``N``;
+    its traction bound is the parabolic one of that load,
+    ``mu 3 N / (4 x_half width) (1 - x**2 / x_half**2)``, and its creepages
+    ``xi, eta, phi`` are those at its own centre (the spin's slip across the
+    patch is in the strips' own ``xi``). The flexibilities are those of the
+    ellipse ``a, b`` (the patch's equivalent one) with Kalker's ``C11, C22,
+    C23``.
+    """
+    cpx, cpy0, cpy1, gq = work[0], work[1], work[2], work[3]
+    dx = 2.0 * x_half / nx
+    cpx[lane] = -xi * 3.0 * G * C11 / (8.0 * a) * dx
+    cpy0[lane] = -eta * 3.0 * G * C22 / (8.0 * a) * dx
+    cpy1[lane] = -phi * 4.0 * G * math.sqrt(a * b) * C23 / (math.pi * a * a) * x_half * dx
+    gq[lane] = mu * 0.75 * N / (x_half * width)
+
+
+@njit(cache=True, error_model="numpy", fastmath=_FASTMATH)
+def reduce_strip_lane_nb(work, lane, x_half, width, nx):
+    """Fx, Fy of a strip lane (:func:`setup_strip_lane_nb`) and Mz about its centre."""
+    da = 2.0 * x_half / nx * width
+    return work[6, lane] * da, work[7, lane] * da, x_half * work[8, lane] * da
 
 
 @njit(cache=True)

@@ -77,38 +77,24 @@ def displacement_integral(a):
 
 
 def displacement_table():
-    """``G`` tabulated on a uniform grid of ``log(a)``: ``(log_a0, step, values)`` for :func:`displacement_nb`."""
+    """``G`` tabulated on a uniform grid of ``log(a)``: ``(log_a0, step, values)`` (for :func:`kernel_table`)."""
     log_a = np.arange(_LOG_A[0], _LOG_A[1] + 0.5 * _LOG_STEP, _LOG_STEP)
     return float(log_a[0]), _LOG_STEP, np.array([displacement_integral(math.exp(v)) for v in log_a])
 
 
-@njit(inline="always")
-def displacement_nb(a, log_a0, step, values):
-    """``G(a)`` from :func:`displacement_table`: linear in ``log(a)``; beyond the table ``G ~ a (2 log(1/a) + ...)``
-    (small ``a``, scaled) and ``G ~ (pi / 2) log(a) + const`` (large ``a``)."""
-    if a == 0.0:
-        return 0.0
-    s = 1.0 if a > 0.0 else -1.0
-    u = (math.log(abs(a)) - log_a0) / step
-    n = values.size
-    if u <= 0.0:
-        return s * values[0] * abs(a) / math.exp(log_a0)
-    if u >= n - 1:
-        return s * (values[n - 1] + 0.5 * math.pi * (math.log(abs(a)) - (log_a0 + (n - 1) * step)))
-    i = int(u)
-    t = u - i
-    return s * ((1.0 - t) * values[i] + t * values[i + 1])
-
-
-#: half-width of the window over which a strip's virtual penetration takes the largest penetration, m:
-#: wider than a tread patch (half-width 5-8 mm), so that a Hertzian patch has one virtual penetration
-FLOOR_WINDOW = 0.01
+#: half-width of the window over which a strip takes its virtual penetration and its share of the
+#: displacement condition, m: wider than a tread patch (half-width 5-8 mm), so that a Hertzian patch has one
+#: virtual penetration and one pressure scale
+WINDOW = 0.01
+#: beyond this distance, in half-lengths of the source strip, G takes its two-term asymptote (error of the
+#: term below 0.3 %, of the integral below 1e-4)
+_FAR = 2.0
 
 
 @njit(inline="always")
-def patch_normal_force_nb(penetration, long_radius, j0, j1, width, eps, E_star, log_a0, step, values,
-                          share, half_length):
-    """Normal force of one patch, the run of strips ``j0 .. j1 - 1`` (Kik-Piotrowski, module docstring).
+def strip_pressure_nb(penetration, long_radius, lo, hi, width, eps, E_star, near_table, far,
+                      half_length, scale, i1):
+    """Kik-Piotrowski pressure on the strips ``lo .. hi - 1`` of a wheel: ``p_j(x) = C_j sqrt(x_j**2 - x**2)``.
 
     Parameters
     ----------
@@ -116,110 +102,111 @@ def patch_normal_force_nb(penetration, long_radius, j0, j1, width, eps, E_star, 
         Normal penetration of every strip of the wheel, m (positive: overlap).
     long_radius : ndarray (n,)
         Radius of curvature of each strip in the rolling direction, m.
-    j0, j1 : int
-        The run: strips ``j0 <= j < j1`` overlap the rail.
+    lo, hi : int
+        The strips that may touch (outside, no strip overlaps).
     width : float
         Strip width, m.
     eps : float
         Virtual penetration as a share of the penetration.
     E_star : float
         Contact modulus ``E / (2 (1 - nu**2))``, Pa.
-    log_a0, step, values
-        :func:`displacement_table`.
-    share, half_length : ndarray (n,)
-        Written for ``j0 <= j < j1``: each strip's share of the normal force
-        (sums to 1, 0 outside the patch) and its half-length ``x_l``, m.
+    near_table, far
+        :func:`kernel_table`.
+    half_length, scale, i1 : ndarray (n,)
+        Written for ``lo <= j < hi``: the half-length ``x_j`` of each strip's
+        part of the patch (m, 0 outside the patch), its pressure scale
+        ``C_j`` (Pa/m) and the displacement integral ``I1`` at its centre
+        (m^2).
 
     Returns
     -------
-    N : float
-        Normal force, N (0 if no strip lies in the virtual patch).
-    delta : float
-        Largest penetration, m.
-    x_max : float
-        Largest half-length of the patch, m.
-    half_width : float
-        Half the width of the strips in the patch, m.
-    area : float
-        Area of the patch, m^2.
+    int
+        Number of strips in the patch.
 
     Notes
     -----
-    Two choices keep the force continuous where [2]_'s single origin and
-    single virtual penetration would jump, in wide conformal patches whose
-    penetration has several nearly equal maxima (a worn switch blade):
+    The method of the module docstring, made local so that the pressure is
+    continuous in the penetration wherever the maxima of a wide conformal
+    patch (a worn switch blade) exchange, or two patches join:
 
-    - a strip's virtual penetration is taken from the largest penetration
-      within :data:`FLOOR_WINDOW` of it on the wheel, not from the run's
-      (it does not change where two runs join);
-    - the displacement condition is met on average over all strips of the
-      patch, weighted by their share of the load, not at one origin:
-      ``C = pi E* sum(s_o d_o) / sum(s_o I1(o))``.
+    - a strip's virtual penetration is ``eps`` times the largest penetration
+      within :data:`WINDOW` of it (one value over a Hertzian patch);
+    - the displacement condition is met on average over the strips within
+      :data:`WINDOW`, weighted by their load and a triangular window:
+      ``C_j = pi E* sum_o K_jo s_o d_o / sum_o K_jo s_o I1(o)``, ``s_o = x_o**2``,
+      with ``I1(o)`` the displacement integral of all the wheel's strips in
+      the patch at strip ``o``'s centre.
 
-    For a Hertzian patch both are Kik-Piotrowski's method (every point of a
-    Hertz patch meets the displacement condition).
+    Every point of a Hertz patch meets the displacement condition, so that
+    for a Hertzian gap this is Kik-Piotrowski's method with one pressure scale.
     """
-    window = int(FLOOR_WINDOW / width)
-    delta = 0.0
-    for j in range(j0, j1):
-        delta = max(delta, penetration[j])
-    load = 0.0
-    x_max = 0.0
-    area = 0.0
-    strips = 0
-    for j in range(j0, j1):
+    window = int(WINDOW / width)
+    count = 0
+    for j in range(lo, hi):
+        half_length[j] = 0.0
+        scale[j] = 0.0
+        i1[j] = 0.0
+        if penetration[j] <= 0.0:
+            continue
         top = 0.0
-        for i in range(max(0, j - window), min(penetration.size, j + window + 1)):
+        for i in range(max(lo, j - window), min(hi, j + window + 1)):  # no strip outside overlaps
             top = max(top, penetration[i])
         g = penetration[j] - (1.0 - eps) * top
-        share[j] = 0.0
-        half_length[j] = 0.0
-        if g <= 0.0:
-            continue
-        x2 = 2.0 * long_radius[j] * g
-        half_length[j] = math.sqrt(x2)
-        share[j] = x2
-        load += x2
-        x_max = max(x_max, half_length[j])
-        area += 2.0 * half_length[j] * width
-        strips += 1
-    if strips == 0:
-        return 0.0, delta, 0.0, 0.0, 0.0
-    # sum over collocation strips o of s_o I1(o), I1(o) = sum_i x_i^2 (G((i - o + 1/2) w / x_i) - G((i - o - 1/2) w / x_i))
-    # (G is odd), and sum of s_o d_o
-    i1 = 0.0
-    target = 0.0
-    for i in range(j0, j1):
+        if g > 0.0:
+            half_length[j] = math.sqrt(2.0 * long_radius[j] * g)
+            count += 1
+    if count == 0:
+        return 0
+    # I1(o) = sum_i x_i^2 D_i(|o - i|), D_i(m) = G((m + 1/2) w / x_i) - G((m - 1/2) w / x_i) (G is odd), and far from
+    # the source its asymptote (G(a) ~ (pi/2)(ln 2a + ln 2 + 1/2) + pi / (32 a^2))
+    for i in range(lo, hi):
         x = half_length[i]
         if x == 0.0:
             continue
-        target += share[i] * penetration[i]
-        lower = displacement_nb(0.5 * width / x, log_a0, step, values)
-        acc = 2.0 * lower * share[i]  # o = i
-        for m in range(1, max(i - j0, j1 - 1 - i) + 1):
-            upper = displacement_nb((m + 0.5) * width / x, log_a0, step, values)
-            weight = 0.0
-            if i - m >= j0:
-                weight += share[i - m]
-            if i + m < j1:
-                weight += share[i + m]
-            acc += (upper - lower) * weight
-            lower = upper
-        i1 += share[i] * acc
-    for j in range(j0, j1):
-        share[j] /= load
-    # N = C (pi / 2) sum x_l^2 w with C = pi E* sum(s d) / sum(s I1) (the shares s unnormalised in both)
-    return math.pi * E_star * target / i1 * 0.5 * math.pi * load * width, delta, x_max, 0.5 * strips * width, area
+        x2 = x * x
+        kappa = x / width
+        near = min(_FAR * kappa + 0.5, near_table.shape[0] - 1.0)
+        # D(m) near the source from the table over (m, x / w), linear in x / w
+        u = kappa / _KAPPA_STEP
+        k = min(int(u), near_table.shape[1] - 2)
+        t = u - k
+        i1[i] += x2 * ((1.0 - t) * near_table[0, k] + t * near_table[0, k + 1])
+        for m in range(1, max(i - lo, hi - 1 - i) + 1):
+            if m < near:
+                d = (1.0 - t) * near_table[m, k] + t * near_table[m, k + 1]
+            else:
+                left = i - m >= lo and half_length[i - m] > 0.0
+                right = i + m < hi and half_length[i + m] > 0.0
+                if not (left or right):
+                    continue
+                d = far[m, 0] + x2 / (width * width) * far[m, 1]
+            if i - m >= lo and half_length[i - m] > 0.0:
+                i1[i - m] += x2 * d
+            if i + m < hi and half_length[i + m] > 0.0:
+                i1[i + m] += x2 * d
+    for j in range(lo, hi):
+        if half_length[j] == 0.0:
+            continue
+        num = 0.0
+        den = 0.0
+        for o in range(max(lo, j - window), min(hi, j + window + 1)):
+            xo = half_length[o]
+            if xo == 0.0:
+                continue
+            k = (1.0 - abs(o - j) / (window + 1.0)) * xo * xo
+            num += k * penetration[o]
+            den += k * i1[o]
+        scale[j] = math.pi * E_star * num / den
+    return count
 
 
 def kik_piotrowski_patch(penetration, long_radius, width, E_star, eps=VIRTUAL_PENETRATION):
-    """Normal force and patch of one run of overlapping strips (array interface of :func:`patch_normal_force_nb`).
+    """Normal force and patch of a wheel's strips (array interface of :func:`strip_pressure_nb`).
 
     Parameters
     ----------
     penetration : array_like (n,)
-        Normal penetration of each strip, m; the patch is the run of positive
-        values around the largest.
+        Normal penetration of each strip, m.
     long_radius : float or array_like (n,)
         Radius of curvature in the rolling direction, m.
     width : float
@@ -232,24 +219,51 @@ def kik_piotrowski_patch(penetration, long_radius, width, E_star, eps=VIRTUAL_PE
     Returns
     -------
     dict
-        ``normal_force`` (N), ``penetration`` (m, at the origin), ``x_max``
-        and ``half_width`` (m), ``area`` (m^2), ``share`` (per strip).
+        ``normal_force`` (N, ``sum_j C_j (pi / 2) x_j**2 w``), ``x_max`` (m),
+        ``half_width`` (m, half the width of the strips in contact), ``area``
+        (m^2), and per strip ``half_length`` (m) and ``scale`` (Pa/m).
     """
     d = np.ascontiguousarray(penetration, dtype=float)
     R = np.ascontiguousarray(np.broadcast_to(np.asarray(long_radius, float), d.shape))
     if d.ndim != 1 or d.max() <= 0:
         raise ValueError("kik_piotrowski_patch: need a 1-D penetration profile with some overlap")
-    jp = int(np.argmax(d))
-    j0 = jp - int(np.argmin(d[jp::-1] > 0)) + 1 if not (d[: jp + 1] > 0).all() else 0
-    j1 = jp + int(np.argmin(d[jp:] > 0)) if not (d[jp:] > 0).all() else d.size
-    share, half_length = np.zeros(d.size), np.zeros(d.size)
-    N, delta, x_max, half_width, area = patch_normal_force_nb(d, R, j0, j1, float(width), float(eps),
-                                                              float(E_star), *kernel_table(), share, half_length)
-    return dict(normal_force=N, penetration=delta, x_max=x_max, half_width=half_width, area=area, share=share,
-                half_length=half_length)
+    half_length, scale, i1 = np.zeros(d.size), np.zeros(d.size), np.zeros(d.size)
+    count = strip_pressure_nb(d, R, 0, d.size, float(width), float(eps), float(E_star), *kernel_table(d.size),
+                              half_length, scale, i1)
+    return dict(normal_force=float(np.sum(scale * 0.5 * np.pi * half_length**2 * width)),
+                x_max=float(half_length.max()), half_width=0.5 * count * width,
+                area=float(np.sum(2 * half_length * width)), half_length=half_length, scale=scale)
+
+
+#: the near-field table covers strips of half-length up to this many strip widths (50 mm at 0.5 mm), on this
+#: step of x / w; a longer strip extrapolates it linearly
+_KAPPA_MAX = 100.0
+_KAPPA_STEP = 0.05
 
 
 @functools.cache
-def kernel_table():
-    """:func:`displacement_table`, computed once per process: the G the compiled contact law takes."""
-    return displacement_table()
+def kernel_table(strips):
+    """What the compiled kernel takes, computed once per process: ``near_table, far``.
+
+    ``D(m) = G((m + 1/2) w / x) - G((m - 1/2) w / x)`` (``m >= 1``) and
+    ``D(0) = 2 G(w / (2 x))``, the share of a source strip of half-length
+    ``x`` in the displacement integral at ``m`` strips from it:
+    ``near_table[m, k]`` at ``x / w = k * 0.05`` for the offsets within
+    ``2 x / w`` (:data:`_FAR`), and for ``m = 1 .. strips`` the asymptote
+    beyond, ``D(m) = far[m, 0] + (x / w)**2 far[m, 1]``.
+    """
+    log_a0, step, values = displacement_table()
+    kappa = np.arange(0.0, _KAPPA_MAX + 2 * _KAPPA_STEP, _KAPPA_STEP)
+    kappa[0] = 0.5 * _KAPPA_STEP  # x -> 0: its share is multiplied by x^2
+    m = np.arange(int(_FAR * _KAPPA_MAX) + 2, dtype=float)[:, None]
+
+    def G(a):
+        log_a = np.clip((np.log(a) - log_a0) / step, 0.0, values.size - 1.0)
+        return np.interp(log_a, np.arange(values.size), values)
+
+    near_table = G((m + 0.5) / kappa) - G(np.abs(m - 0.5) / kappa) * np.sign(m - 0.5)
+    m = np.arange(strips + 1, dtype=float)
+    m[0] = 1.0  # unused
+    far = np.stack([0.5 * np.pi * np.log((m + 0.5) / (m - 0.5)),
+                    np.pi / 32.0 * (1.0 / (m - 0.5) ** 2 - 1.0 / (m + 0.5) ** 2)], axis=-1)
+    return np.ascontiguousarray(near_table), far

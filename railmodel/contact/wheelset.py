@@ -59,12 +59,13 @@ import numpy as np
 from numba import njit
 from scipy.optimize import brentq
 
-from railmodel.contact.fastsim import fastsim_patch_nb, march_lanes_nb, reduce_lanes_nb, setup_lanes_nb
+from railmodel.contact.fastsim import (fastsim_patch_nb, march_lanes_nb, reduce_lanes_nb, reduce_strip_lane_nb,
+                                       setup_lanes_nb, setup_strip_lane_nb)
 from railmodel.contact.fields import PATCH_FIELDS
 from railmodel.contact.geometry import STRIP_FIELDS, STRIP_WIDTH, place_pair, wheelset_contact
 from railmodel.contact.hertz import contact_modulus, hertz_constants
 from railmodel.contact.kalker import kalker_coefficients_nb
-from railmodel.contact.kik_piotrowski import VIRTUAL_PENETRATION, kernel_table, patch_normal_force_nb
+from railmodel.contact.kik_piotrowski import VIRTUAL_PENETRATION, WINDOW, kernel_table, strip_pressure_nb
 from railmodel.contact.tables import FIELD as TF
 from railmodel.contact.tables import TABLE_FIELDS, table_point_nb, table_weights_nb
 from railmodel.errors import RailmodelError
@@ -166,16 +167,21 @@ def law_params(table, material):
     grid = np.array(material.grid, dtype=np.int64)
     # work arrays of the kernel (interpolated zones, contact point, the patches' FASTSIM lanes and their
     # kinematics): one params tuple per thread if the law is ever called in parallel
-    slots = 2 * max(table.zones.shape[3], MAX_RUNS)
-    work = (np.empty((2, table.zones.shape[3], len(TABLE_FIELDS))), np.empty(3),
-            np.empty((9, slots * int(grid[1]))), np.empty((slots, N_PATCH_KINEMATICS)), np.empty((slots, 3)),
-            np.empty(slots, dtype=np.int64))
+    slots = 2 * table.zones.shape[3]
     n = len(table.strips)
+    work = (np.empty((2, table.zones.shape[3], len(TABLE_FIELDS))), np.empty(3),
+            np.empty((9, max(slots * int(grid[1]), 2 * n))), np.empty((slots, N_PATCH_KINEMATICS)),
+            np.empty((slots, 3)), np.empty(slots, dtype=np.int64))
     angle = table.strips[:, STRIP_FIELD["angle"]]
     trig = np.ascontiguousarray(np.stack([np.cos(angle), np.sin(angle)], axis=-1))
-    strip_work = (np.empty(n), np.empty(n), np.empty(n), trig, np.zeros((slots, 2), dtype=np.int64),
-                  np.empty((slots, N_PATCH_FIELDS)))
-    return table.kernel_arrays() + (m, grid) + work + table.strip_arrays() + kernel_table() + strip_work
+    # per strip, bounds on |c| (m) and |tan| of its contact angle for roll within STRIP_ANGLE: the gap
+    # correction of strip_contact_nb is at most |h - h0| + c_max (|droll| + tan_max yaw^2 / 2)
+    arm, radius = table.strips[:, STRIP_FIELD["arm"]], table.strips[:, STRIP_FIELD["radius"]]
+    tan_max = np.tan(np.minimum(np.abs(angle) + STRIP_ANGLE, 1.5))
+    reach = np.ascontiguousarray(np.stack([arm + radius * (STRIP_ANGLE + tan_max), tan_max], axis=-1))
+    strip_work = (np.empty(n), np.empty(n), np.empty(n), np.empty(n), trig, reach,
+                  np.empty((2 * n, N_LANE_FIELDS)))
+    return table.kernel_arrays() + (m, grid) + work + table.strip_arrays() + kernel_table(n) + strip_work
 
 
 # None of these kernels is cached on its own: they are inlined into the kernels that call them (the contact
@@ -186,12 +192,13 @@ N_PATCH_KINEMATICS = 10
 
 
 @njit(inline="always")
-def patch_kinematics_nb(side, gamma, r, v, w, speed, delta, rec, kin):
-    """Creepages and patch axes at a contact point; returns the rate of approach ``-v_P . n``, m/s.
+def patch_normal_nb(side, delta, gamma, r, k, ca, cb, v, w, speed, alpha, rec, kin):
+    """Creepages, normal force and ellipse of one Hertz patch (the part of :func:`patch_force_nb` before FASTSIM).
 
-    Writes the creepages and the penetration ``delta`` into ``rec``, and
-    xi, eta, spin, y1, y2, n1, n2 into ``kin[3:10]``
-    (:data:`N_PATCH_KINEMATICS`).
+    Writes the patch's kinematic fields into ``rec`` (all of its fields,
+    zero, without contact) and into ``kin`` (:data:`N_PATCH_KINEMATICS`)
+    N, a, b, xi, eta, spin, y1, y2, n1, n2. Returns True if the patch is
+    loaded.
     """
     sg = 1.0 if side == 0 else -1.0
     sgam, cgam = math.sin(gamma), math.cos(gamma)
@@ -207,44 +214,25 @@ def patch_kinematics_nb(side, gamma, r, v, w, speed, delta, rec, kin):
     rec[PF_CREEPAGE_LAT] = eta
     rec[PF_SPIN] = spin
     rec[PF_PENETRATION] = delta
-    kin[3], kin[4], kin[5] = xi, eta, spin
-    kin[6], kin[7], kin[8], kin[9] = y1, y2, n1, n2
-    return -(vp1 * n1 + vp2 * n2)
-
-
-@njit(inline="always")
-def unloaded_nb(rec):
-    """Zero the force fields of a patch without contact."""
-    for f in (PF_NORMAL, PF_CREEP_LONG, PF_CREEP_LAT, PF_Y, PF_Q, PF_A, PF_B, PF_P0, PF_MZ):
-        rec[f] = 0.0
-
-
-@njit(inline="always")
-def patch_normal_nb(side, delta, gamma, r, k, ca, cb, v, w, speed, alpha, rec, kin):
-    """Creepages, normal force and ellipse of one Hertz patch (the part of :func:`patch_force_nb` before FASTSIM).
-
-    Writes the patch's kinematic fields into ``rec`` (all of its fields,
-    zero, without contact) and into ``kin`` (:data:`N_PATCH_KINEMATICS`)
-    N, a, b, xi, eta, spin, y1, y2, n1, n2. Returns True if the patch is
-    loaded.
-    """
-    rate = patch_kinematics_nb(side, gamma, r, v, w, speed, delta, rec, kin)
     if delta <= 0.0:
-        unloaded_nb(rec)
+        for f in (PF_NORMAL, PF_CREEP_LONG, PF_CREEP_LAT, PF_Y, PF_Q, PF_A, PF_B, PF_P0, PF_MZ):
+            rec[f] = 0.0
         return False
+    rate = -(vp1 * n1 + vp2 * n2)
     sd = math.sqrt(delta)
     N = k * delta * sd * (1.0 + alpha * rate)
     if N < 0.0:
         N = 0.0
-    kin[0], kin[1], kin[2] = N, ca * sd, cb * sd
+    kin[0], kin[1], kin[2], kin[3], kin[4], kin[5] = N, ca * sd, cb * sd, xi, eta, spin
+    kin[6], kin[7], kin[8], kin[9] = y1, y2, n1, n2
     return True
 
 
 @njit(inline="always")
-def patch_add_nb(side, r, kin, Fx, Fy, Mz, force, moment, rec):
-    """Add a loaded patch's normal and creep forces (FASTSIM's ``Fx, Fy, Mz``) to the wheelset's resultant."""
-    sg = 1.0 if side == 0 else -1.0
-    N, a, b, y1, y2, n1, n2 = kin[0], kin[1], kin[2], kin[6], kin[7], kin[8], kin[9]
+def add_force_nb(r, N, Fx, Fy, Mz, y1, y2, n1, n2, force, moment):
+    """Add a normal force ``N`` (along ``n = (0, n1, n2)``) and creep forces ``Fx, Fy, Mz`` (along x,
+    ``e_y = (0, y1, y2)`` and about ``n``) at the point ``r`` to the wheelset's resultant; returns the
+    lateral and vertical components ``f1, f2`` of the force, track axes."""
     f0 = Fx
     f1 = Fy * y1 + N * n1
     f2 = Fy * y2 + N * n2
@@ -254,6 +242,15 @@ def patch_add_nb(side, r, kin, Fx, Fy, Mz, force, moment, rec):
     moment[0] += r[1] * f2 - r[2] * f1
     moment[1] += r[2] * f0 - r[0] * f2 + Mz * n1
     moment[2] += r[0] * f1 - r[1] * f0 + Mz * n2
+    return f1, f2
+
+
+@njit(inline="always")
+def patch_add_nb(side, r, kin, Fx, Fy, Mz, force, moment, rec):
+    """Add a loaded patch's normal and creep forces (FASTSIM's ``Fx, Fy, Mz``) to the wheelset's resultant."""
+    sg = 1.0 if side == 0 else -1.0
+    N, a, b, y1, y2, n1, n2 = kin[0], kin[1], kin[2], kin[6], kin[7], kin[8], kin[9]
+    f1, f2 = add_force_nb(r, N, Fx, Fy, Mz, y1, y2, n1, n2, force, moment)
     rec[PF_NORMAL] = N
     rec[PF_CREEP_LONG] = Fx
     rec[PF_CREEP_LAT] = Fy
@@ -324,11 +321,12 @@ TF_GAMMA, TF_R, TF_K, TF_CA, TF_CB = (TF["contact_angle"], TF["rolling_radius"],
                                       TF["hertz_ca"], TF["hertz_cb"])
 
 
-#: patches (runs of strips) per wheel of the Kik-Piotrowski law; a further run joins the last one
-MAX_RUNS = 3
-#: a strip whose table gap exceeds this cannot reach the rail by the wheelset's motion away from the table
-#: state (elastic approach, roll and yaw: well under 1 mm), m
-STRIP_REACH = 3e-3
+#: roll and yaw (rad) within which the strips' bound on the motion away from the table state holds
+#: (:func:`law_params`); a derailing wheelset stays well inside it
+STRIP_ANGLE = 0.05
+#: per strip lane of the Kik-Piotrowski law: side, strip, N, sin and cos of the contact angle, the contact
+#: point (3), creepages xi, eta, spin, penetration, half-length, pressure scale
+N_LANE_FIELDS = 14
 
 
 @njit(inline="always")
@@ -377,137 +375,142 @@ def hertz_patches_nb(params, lateral, height, height0, roll, roll0, yaw, v, w, s
 
 
 @njit(inline="always")
-def strip_patches_nb(params, s, lateral, height, height0, roll, roll0, yaw, v, w, speed, patches):
-    """The Kik-Piotrowski patches of one wheelset (:mod:`railmodel.contact.kik_piotrowski`).
+def strip_contact_nb(params, s, lateral, height, height0, roll, roll0, yaw, v, w, speed, force, moment, patches):
+    """The Kik-Piotrowski contact of one wheelset (:mod:`railmodel.contact.kik_piotrowski`), forces and records.
 
     Each wheel's strips get their gap from the table and the wheelset's
-    motion away from the table state (as a zone's, module docstring), their
-    overlapping runs are the patches (at most :data:`MAX_RUNS` per wheel),
-    each with its normal force (the vector sum of its strips' forces, each
-    normal to its strip) and the FASTSIM lanes of its equivalent ellipse
-    (same area, the run's width) at the force-weighted mean of its strips'
-    points. Returns the number of loaded patches;
-    their records are in the run records of ``params``, their slots (the
-    wheel region holding most of their force) in ``which``.
+    motion away from the table state (as a zone's, module docstring); the
+    strips in contact carry the local Kik-Piotrowski pressure
+    (:func:`railmodel.contact.kik_piotrowski.strip_pressure_nb`), each normal
+    to its own surface and damped by its own rate of approach, and each is a
+    FASTSIM lane (:func:`railmodel.contact.fastsim.setup_strip_lane_nb`)
+    with the creepages at its centre and the flexibility of the equivalent
+    ellipse of the strips within the window around it (the largest
+    half-length, the same area). Nothing depends on how the strips in
+    contact group into patches, so the forces are continuous where patches
+    appear, join or part. A wheel's two records (tread, flange) sum the
+    strips of its two regions.
     """
     (shift0, dshift, station, roll_t, height_t, zones_t, m, grid, z, r, lanes, kin, points, which,
-     strips, strip_gap, log_a0, step, values, pen, share, half_length, trig, runs, run_recs) = params
+     strips, strip_gap, near_table, far, pen, half_length, scale, i1, trig, reach, lane_data) = params
     G, nu, mu, alpha, eps, width = m[1], m[2], m[3], m[4], m[7], m[8]
     E_star = G / (1.0 - nu)  # E / (2 (1 - nu^2)) with G = E / (2 (1 + nu))
-    nx, ny = grid[0], grid[1]
+    nx = grid[0]
     n = strips.shape[0]
-    i0, i1, j0, c00, c01, c10, c11 = table_weights_nb(station, roll_t.shape[1], shift0, dshift, s, lateral)
-    loaded = 0
+    window = int(WINDOW / width)
+    i0, i1_, j0, c00, c01, c10, c11 = table_weights_nb(station, roll_t.shape[1], shift0, dshift, s, lateral)
+    L = 0
     for side in range(2):
         sg = 1.0 if side == 0 else -1.0
         rs = sg * roll
         droll = rs - sg * roll0
         crs, srs = math.cos(rs), math.sin(rs)
+        lo, hi = n, 0
+        g00, g01 = strip_gap[i0, j0, side], strip_gap[i0, j0 + 1, side]
+        g10, g11 = strip_gap[i1_, j0, side], strip_gap[i1_, j0 + 1, side]
+        # a strip farther from the rail than the wheelset's motion away from the table state can bring it
+        # (its bound, reach) does not touch: skipped
+        rise, tilt, twist = abs(height - height0), abs(droll), 0.5 * yaw * yaw
         for j in range(n):
-            f = (c00 * strip_gap[i0, j0, side, j] + c01 * strip_gap[i0, j0 + 1, side, j]
-                 + c10 * strip_gap[i1, j0, side, j] + c11 * strip_gap[i1, j0 + 1, side, j])
-            if f > STRIP_REACH:
+            f = c00 * g00[j] + c01 * g01[j] + c10 * g10[j] + c11 * g11[j]
+            if f > rise + reach[j, 0] * (tilt + reach[j, 1] * twist):
                 pen[j] = -1.0
                 continue
             ca = trig[j, 0] * crs - trig[j, 1] * srs
             ta = (trig[j, 1] * crs + trig[j, 0] * srs) / ca
             c = strips[j, 1] * crs + strips[j, 2] * srs - strips[j, 2] * ta
             pen[j] = -(f + (height - height0) + c * (droll + 0.5 * ta * yaw * yaw)) * ca
-        j = 0
-        first = loaded
-        while j < n:
-            if pen[j] <= 0.0:
-                j += 1
+            if pen[j] > 0.0:
+                lo = min(lo, j)
+                hi = j + 1
+        if hi <= lo or strip_pressure_nb(pen, strips[:, 4], lo, hi, width, eps, E_star, near_table, far,
+                                         half_length, scale, i1) == 0:
+            continue
+        for j in range(lo, hi):
+            x = half_length[j]
+            if x == 0.0:
                 continue
-            start = j
-            while j < n and pen[j] > 0.0:
-                j += 1
-            if loaded - first == MAX_RUNS:  # a further run joins the last one
-                start = runs[loaded - 1, 0]
-                loaded -= 1
-            runs[loaded, 0], runs[loaded, 1] = start, j
-            loaded += 1
-        # each run's normal force and its FASTSIM lanes; runs without load are dropped
-        q = first
-        for k in range(first, loaded):
-            start, end = int(runs[k, 0]), int(runs[k, 1])
-            N0, delta, x_max, half_width, area = patch_normal_force_nb(
-                pen, strips[:, 4], start, end, width, eps, E_star, log_a0, step, values, share, half_length)
-            if N0 <= 0.0:
-                continue
-            sin_sum = cos_sum = dY = dZ = c_lead = y_wheel = flange = 0.0
-            for jj in range(start, end):
-                wj = share[jj]
-                if wj == 0.0:
-                    continue
-                ang = strips[jj, 3] + rs
-                dYj = strips[jj, 1] * crs + strips[jj, 2] * srs
-                sin_sum += wj * math.sin(ang)
-                cos_sum += wj * math.cos(ang)
-                dY += wj * dYj
-                dZ += wj * (strips[jj, 1] * srs - strips[jj, 2] * crs)
-                c_lead += wj * (dYj - strips[jj, 2] * math.tan(ang))
-                y_wheel += wj * strips[jj, 0]
-                flange += wj * strips[jj, 5]
-            # the strips' normal forces summed as vectors: the patch's direction and its resultant
-            gamma = math.atan2(sin_sum, cos_sum)
-            N0 *= math.sqrt(sin_sum * sin_sum + cos_sum * cos_sum)
-            slot = 1 if flange > 0.5 else 0
-            r[0] = -sg * yaw * c_lead
+            sa = trig[j, 1] * crs + trig[j, 0] * srs
+            ca = trig[j, 0] * crs - trig[j, 1] * srs
+            dY = strips[j, 1] * crs + strips[j, 2] * srs
+            r[0] = -sg * yaw * (dY - strips[j, 2] * sa / ca)
             r[1] = sg * dY
-            r[2] = dZ + 0.5 * delta / math.cos(gamma)  # midway between wheel and rail surface
-            rec = run_recs[q]
-            rec[PF_X] = r[0]
-            rec[PF_YC] = sg * dY + lateral
-            rec[PF_YW] = y_wheel
-            rec[PF_YR] = z[side, slot, TF_YR]  # the rail coordinate of the region's zone (output only)
-            rec[PF_GAMMA] = gamma
-            rate = patch_kinematics_nb(side, gamma, r, v, w, speed, delta, rec, kin[q])
-            N = N0 * (1.0 + alpha * rate)
+            r[2] = strips[j, 1] * srs - strips[j, 2] * crs + 0.5 * pen[j] / ca  # midway between wheel and rail
+            n1, n2 = -sg * sa, ca
+            vp0 = v[0] + w[1] * r[2] - w[2] * r[1]
+            vp1 = v[1] + w[2] * r[0] - w[0] * r[2]
+            vp2 = v[2] + w[0] * r[1] - w[1] * r[0]
+            N = scale[j] * 0.5 * math.pi * x * x * width * (1.0 - alpha * (vp1 * n1 + vp2 * n2))
             if N <= 0.0:
                 continue
-            a_e = area / (math.pi * half_width)
-            kin[q, 0], kin[q, 1], kin[q, 2] = N, a_e, half_width
-            c11_, c22, c23 = kalker_coefficients_nb(a_e / half_width, nu)
-            setup_lanes_nb(lanes, q * ny, a_e, half_width, N, kin[q, 3], kin[q, 4], kin[q, 5], G, mu, c11_, c22,
-                           c23, nx, ny)
-            points[q, 0], points[q, 1], points[q, 2] = r[0], r[1], r[2]
-            which[q] = side * z.shape[1] + slot
-            q += 1
-        loaded = q
-    return loaded
-
-
-@njit(inline="always")
-def merge_runs_nb(params, loaded, patches):
-    """The records of the Kik-Piotrowski patches in their wheel's slots: the strongest patch's fields,
-    the forces of all patches in the slot summed; a slot without a patch has no force."""
-    z, which, run_recs = params[8], params[13], params[24]
+            # the equivalent ellipse of the strips around this one: its flexibility
+            a_e = 0.0
+            area = 0.0
+            for i in range(max(lo, j - window), min(hi, j + window + 1)):
+                a_e = max(a_e, half_length[i])
+                area += 2.0 * half_length[i] * width
+            b_e = area / (math.pi * a_e)
+            C11, C22, C23 = kalker_coefficients_nb(a_e / b_e, nu)
+            xi = vp0 / speed
+            eta = (vp1 * ca + vp2 * sg * sa) / speed
+            spin = (w[1] * n1 + w[2] * n2) / speed
+            setup_strip_lane_nb(lanes, L, x, width, N, xi, eta, spin, G, mu, a_e, b_e, C11, C22, C23, nx)
+            d = lane_data[L]
+            d[0], d[1], d[2], d[3], d[4], d[5], d[6], d[7] = side, j, N, sa, ca, r[0], r[1], r[2]
+            d[8], d[9], d[10], d[11], d[12], d[13] = xi, eta, spin, pen[j], x, scale[j]
+            L += 1
+    if L > 0:
+        march_lanes_nb(lanes, nx, L)
+    for side in range(2):
+        for slot in range(z.shape[1]):
+            rec = patches[side, slot]
+            for f in range(rec.size):
+                rec[f] = 0.0
+            kin[side * z.shape[1] + slot, 0] = 0.0  # sin and cos sums of the contact angle
+            kin[side * z.shape[1] + slot, 1] = 0.0
+    for q in range(L):
+        d = lane_data[q]
+        side, j, N, sa, ca = int(d[0]), int(d[1]), d[2], d[3], d[4]
+        sg = 1.0 if side == 0 else -1.0
+        Fx, Fy, Mz = reduce_strip_lane_nb(lanes, q, d[12], width, nx)
+        r[0], r[1], r[2] = d[5], d[6], d[7]
+        f1, f2 = add_force_nb(r, N, Fx, Fy, Mz, ca, sg * sa, -sg * sa, ca, force, moment)
+        slot = int(strips[j, 5])
+        rec = patches[side, slot]
+        rec[PF_NORMAL] += N
+        rec[PF_CREEP_LONG] += Fx
+        rec[PF_CREEP_LAT] += Fy
+        rec[PF_Y] += -sg * f1
+        rec[PF_Q] += f2
+        rec[PF_MZ] += Mz
+        rec[PF_X] += N * d[5]
+        rec[PF_YC] += N * (d[6] + lateral)
+        rec[PF_YW] += N * strips[j, 0]
+        rec[PF_CREEPAGE_LONG] += N * d[8]
+        rec[PF_CREEPAGE_LAT] += N * d[9]
+        rec[PF_SPIN] += N * d[10]
+        rec[PF_PENETRATION] = max(rec[PF_PENETRATION], d[11])
+        rec[PF_A] = max(rec[PF_A], d[12])
+        rec[PF_B] += 0.5 * width
+        rec[PF_P0] = max(rec[PF_P0], d[13] * d[12])
+        kin[side * z.shape[1] + slot, 0] += N * sa
+        kin[side * z.shape[1] + slot, 1] += N * ca
     for side in range(2):
         sg = 1.0 if side == 0 else -1.0
         for slot in range(z.shape[1]):
             rec = patches[side, slot]
-            best = -1
-            for q in range(loaded):
-                if which[q] == side * z.shape[1] + slot and (best < 0 or run_recs[q, PF_NORMAL] >
-                                                            run_recs[best, PF_NORMAL]):
-                    best = q
-            if best < 0:
-                zf = z[side, slot]
-                for f in range(rec.size):
-                    rec[f] = 0.0
+            zf = z[side, slot]
+            N = rec[PF_NORMAL]
+            rec[PF_YR] = zf[TF_YR]  # the rail coordinate of the region's zone (output only)
+            if N > 0.0:
+                for f in (PF_X, PF_YC, PF_YW, PF_CREEPAGE_LONG, PF_CREEPAGE_LAT, PF_SPIN):
+                    rec[f] /= N
+                rec[PF_GAMMA] = math.atan2(kin[side * z.shape[1] + slot, 0], kin[side * z.shape[1] + slot, 1])
+            else:  # no strip of the region in contact: the region's zone
                 rec[PF_YC] = sg * zf[TF_YC]
                 rec[PF_YW] = zf[TF_YW]
-                rec[PF_YR] = zf[TF_YR]
                 rec[PF_GAMMA] = zf[TF_GAMMA]
                 rec[PF_PENETRATION] = -zf[TF_GAP] * math.cos(zf[TF_GAMMA])
-                continue
-            for f in range(rec.size):
-                rec[f] = run_recs[best, f]
-            for q in range(loaded):
-                if q != best and which[q] == side * z.shape[1] + slot:
-                    for f in (PF_NORMAL, PF_CREEP_LONG, PF_CREEP_LAT, PF_Y, PF_Q, PF_MZ):
-                        rec[f] += run_recs[q, f]
 
 
 @njit(inline="always")
@@ -516,9 +519,10 @@ def contact_law(params, k, s, curvature, cant, lateral, vertical, A, v, w, force
 
     Signature of the contact-law interface of :mod:`railmodel.model.contact_object`.
     The normal contact is the material's (:class:`ContactMaterial`): a Hertz
-    ellipse per zone (:func:`hertz_patches_nb`) or the Kik-Piotrowski patches
-    of the wheel's strips (:func:`strip_patches_nb`); the tangential contact
-    is FASTSIM on every loaded patch, their strips marched side by side.
+    ellipse per zone (:func:`hertz_patches_nb`), or the Kik-Piotrowski
+    pressure on the wheel's strips (:func:`strip_contact_nb`); the tangential
+    contact is FASTSIM on every loaded patch or strip, their lanes marched
+    side by side.
 
     Parameters
     ----------
@@ -545,7 +549,7 @@ def contact_law(params, k, s, curvature, cant, lateral, vertical, A, v, w, force
         Output per side and zone slot (:data:`PATCH_FIELDS`).
     """
     shift0, dshift, station, roll_t, height_t, zones_t, m, grid, z = params[:9]
-    lanes, kin, points, which, run_recs = params[10], params[11], params[12], params[13], params[24]
+    lanes, kin, points, which = params[10], params[11], params[12], params[13]
     r0, vmin = m[0], m[5]
     nx, ny = grid[0], grid[1]
     yaw = math.atan2(-A[0, 1], math.sqrt(A[1, 1] ** 2 + A[2, 1] ** 2))
@@ -556,22 +560,17 @@ def contact_law(params, k, s, curvature, cant, lateral, vertical, A, v, w, force
     for i in range(3):
         force[i] = 0.0
         moment[i] = 0.0
-    strips = m[6] != 0.0
-    if strips:
-        loaded = strip_patches_nb(params, s, lateral, height, height0, roll, roll0, yaw, v, w, speed, patches)
-    else:
-        loaded = hertz_patches_nb(params, lateral, height, height0, roll, roll0, yaw, v, w, speed, vertical,
-                                  patches)
+    if m[6] != 0.0:
+        strip_contact_nb(params, s, lateral, height, height0, roll, roll0, yaw, v, w, speed, force, moment, patches)
+        return
+    loaded = hertz_patches_nb(params, lateral, height, height0, roll, roll0, yaw, v, w, speed, vertical, patches)
     if loaded > 0:
         # FASTSIM for the wheelset's loaded patches at once: their strips march side by side (SIMD lanes)
         march_lanes_nb(lanes, nx, loaded * ny)
     for q in range(loaded):
         side, slot = which[q] // z.shape[1], which[q] % z.shape[1]
         Fx, Fy, Mz = reduce_lanes_nb(lanes, q * ny, kin[q, 1], kin[q, 2], kin[q, 0], nx, ny)
-        patch_add_nb(side, points[q], kin[q], Fx, Fy, Mz, force, moment,
-                     run_recs[q] if strips else patches[side, slot])
-    if strips:
-        merge_runs_nb(params, loaded, patches)
+        patch_add_nb(side, points[q], kin[q], Fx, Fy, Mz, force, moment, patches[side, slot])
 
 
 @njit(cache=True)
