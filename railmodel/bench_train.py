@@ -80,8 +80,11 @@ def floor_run(setup, duration, effort_start_time=None):
     return wall, state["steps"], int(model.dof), newton_counts(mbs)
 
 
-def train_benchmark(scenario=DEFAULT_SCENARIO, duration=10.0, progress=False):
+def train_benchmark(scenario=DEFAULT_SCENARIO, duration=10.0, progress=False, normal_contact=None):
     """Time the contact run and the floor run of a scenario's train.
+
+    ``normal_contact`` replaces the scenario's ``simulation.normal_contact``
+    (``hertz`` or ``kik_piotrowski``).
 
     Returns
     -------
@@ -93,13 +96,16 @@ def train_benchmark(scenario=DEFAULT_SCENARIO, duration=10.0, progress=False):
         suspension's part of the Newton matrix) and
         the floor's ``floor_newton_iterations``, ``floor_jacobian_updates``
         (Exudyn's counts: the iterations per step and the Jacobian updates
-        that make the ratio), ``derailed``, ``max_Y_Q``, ``scenario``.
+        that make the ratio), ``derailed``, ``max_Y_Q``, ``scenario``,
+        ``normal_contact``.
     """
     from railmodel.config import load_scenario
     from railmodel.simulation import simulate
 
     t0 = time.perf_counter()
     setup = load_scenario(scenario)
+    if normal_contact is not None:
+        setup = setup.with_simulation(normal_contact=normal_contact)
     simulate(setup, duration=0.01, curving=False)  # warm-up: contact table from cache, numba compilation
     setup_s = time.perf_counter() - t0
     result = simulate(setup, duration=duration, progress=progress, curving=False)
@@ -109,6 +115,7 @@ def train_benchmark(scenario=DEFAULT_SCENARIO, duration=10.0, progress=False):
                                                            t_start if t_start >= 0 else None)
     return {
         "scenario": str(scenario),
+        "normal_contact": setup.scenario.simulation.normal_contact,
         "sim_time_s": st["sim_time_s"],
         "wall_s": st["solve_wall_s"],
         "floor_wall_s": floor_wall,

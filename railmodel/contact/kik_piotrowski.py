@@ -1,17 +1,17 @@
 """Strip-wise non-Hertzian normal contact: the Kik-Piotrowski method.
 
 A wheel is cut into fixed strips of equal width along its profile
-(:func:`railmodel.contact.geometry.wheel_strips`). A contact patch is a run of
-neighbouring strips that overlap the rail (normal penetration ``d(y) > 0``,
-``y`` the coordinate across the strips along the surface). With ``delta`` the
-run's largest penetration, at ``y0``, the method of Kik & Piotrowski [1]_ [2]_:
+(:func:`railmodel.contact.geometry.wheel_strips`), ``y`` the coordinate
+across them along the surface; ``d(y)`` is the normal penetration of the
+undeformed surfaces (positive: overlap). For a patch of largest penetration
+``delta`` at ``y0``, the method of Kik & Piotrowski [1]_ [2]_:
 
 1. *virtual penetration*: the patch is where the overlap of the undeformed
    surfaces pressed together by ``eps delta`` (``eps`` =
    :data:`VIRTUAL_PENETRATION`) is positive, ``g(y) = d(y) - (1 - eps) delta > 0``;
    its leading edge is ``x_l(y) = sqrt(2 R(y) g(y))``, ``R`` the wheel's
    radius of curvature in the rolling direction (the rail is straight);
-2. *pressure*, semi-elliptic along the rolling direction (eq. (13) of [2]_):
+2. *pressure*, semi-elliptic along the rolling direction:
    ``p(x, y) = C sqrt(x_l(y)**2 - x**2)``;
 3. *normal force*: ``C`` so that the elastic displacement of the two
    half-spaces at the origin ``(0, y0)`` equals ``delta`` (equal materials,
@@ -24,18 +24,20 @@ run's largest penetration, at ``y0``, the method of Kik & Piotrowski [1]_ [2]_:
 
 Over a strip of width ``w`` and half-length ``x`` the inner integral is
 exact: ``integral sqrt(x**2 - s**2) / rho ds dy = x**2 (G(u2 / x) - G(u1 / x))``
-with ``u1, u2`` the strip's edges relative to ``y0`` and
+with ``u1, u2`` the strip's edges relative to the origin and
 ``G(a) = integral_{-1}^{1} sqrt(1 - t**2) asinh(a / |t|) dt``
-(:func:`displacement_integral`), tabulated once. The origin ``y0`` and
-``delta`` are the vertex of the parabola through the deepest strip and its
-neighbours, so that they move continuously as the patch moves across the
-strips.
+(:func:`displacement_integral`), tabulated once (:func:`kernel_table`).
 
-For a paraboloidal (Hertzian) gap with equal curvatures and ``eps = 1/2``
-the patch, the pressure and the force are Hertz's exactly; ``eps = 0.55`` is
+:func:`strip_pressure_nb` makes the method local (its Notes): each strip's
+virtual penetration and pressure scale come from the strips within
+:data:`WINDOW` of it, so that the pressure is continuous where the maxima of
+a wide conformal patch exchange or two patches join, both of which make the
+single origin and penetration of [2]_ jump on a worn switch blade. For a
+paraboloidal (Hertzian) gap with equal curvatures and ``eps = 1/2`` the
+patch, the pressure and the force are Hertz's exactly; ``eps = 0.55`` is
 the authors' choice for wheel-rail contact (tested against Hertz,
-tests/test_kik_piotrowski.py). A patch is continuous in the wheelset's
-motion: a run that appears, or a strip that joins one, starts from zero load.
+tests/test_kik_piotrowski.py). A strip that comes into contact starts from
+zero load.
 
 References
 ----------

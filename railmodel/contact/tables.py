@@ -17,6 +17,10 @@ gap plus the wheelset's rigid motion away from the table state (see
 :mod:`railmodel.contact.wheelset`); its penetration drives a
 Hertz ellipse whose constants are stored in the table.
 
+For the strip-wise (Kik-Piotrowski) normal contact the table also holds,
+per station, shift and side, the vertical gap of each fixed strip of the
+wheel at the rigid-contact state (:attr:`ContactTable.strip_gap`).
+
 A slot whose region does not lie over the rail holds the gap
 :data:`NO_CONTACT_GAP` and the nearest valid values of the other fields, so
 that linear interpolation towards it never produces contact.

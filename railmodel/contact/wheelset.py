@@ -43,6 +43,16 @@ penetration is ``delta = -g cos(gamma)``, the normal force
 ``k delta^1.5 (1 + alpha d(delta)/dt)`` (Hunt-Crossley), with
 ``d(delta)/dt = -v_P . n``.
 
+Normal contact (Kik-Piotrowski strips)
+--------------------------------------
+With ``ContactMaterial(normal_contact="kik_piotrowski")`` the fixed strips
+of the wheel (:func:`railmodel.contact.geometry.wheel_strips`) take the
+zones' place: each strip's gap is its table gap corrected as above with its
+own position, radius and contact angle, the strips that overlap carry the
+Kik-Piotrowski pressure (:mod:`railmodel.contact.kik_piotrowski`), each
+normal to its surface and damped by its own rate of approach, and each is a
+FASTSIM lane (:func:`strip_contact_nb`).
+
 Run-time entry point
 --------------------
 :func:`contact_law` has the signature of the contact-law interface of
