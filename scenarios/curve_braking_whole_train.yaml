@@ -37,6 +37,8 @@ simulation:                    # dynamic run (railmodel simulate)
                                # chatter in flange contact (lose contact, 0.5-2.8 MN impacts), 10 s/m (about
                                # half of critical for the wheelset on the contact stiffness) removes it
                                # (docs/performance.md)
+  normal_contact: hertz        # hertz | kik_piotrowski: one Hertz ellipse per zone (plain rails; the
+                               # turnout scenarios take kik_piotrowski for the worn switch, docs/contact_mechanics.md)
   track_model: rigid           # rigid | co_running (the track file's support under each wheelset, docs/track_data.md)
   y_q_window: 0.05             # s, Y/Q peaks shorter than 50 ms are ignored (docs/method.md section 7)
   derailment:

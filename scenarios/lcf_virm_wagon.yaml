@@ -35,6 +35,8 @@ simulation:
     signal_speed: 250.0        # m/s, 250-280 m/s with acceleration valves (docs/freight_data.md E); needed: two vehicles exert an effort
   settling_time: 1.0           # s recorded but not evaluated
   contact_damping: 10.0        # s/m, Hunt-Crossley factor, as the other scenarios (docs/validation.md)
+  normal_contact: hertz        # hertz | kik_piotrowski: one Hertz ellipse per zone (plain rails; the
+                               # turnout scenarios take kik_piotrowski for the worn switch, docs/contact_mechanics.md)
   track_model: rigid           # rigid | co_running
   y_q_window: 0.05             # s, Y/Q peaks shorter than 50 ms are ignored (docs/method.md section 7)
   derailment:
