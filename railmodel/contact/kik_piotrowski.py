@@ -78,8 +78,10 @@ def displacement_integral(a):
     return math.copysign(value, a)
 
 
+@functools.cache
 def displacement_table():
-    """``G`` tabulated on a uniform grid of ``log(a)``: ``(log_a0, step, values)`` (for :func:`kernel_table`)."""
+    """``G`` tabulated on a uniform grid of ``log(a)``: ``(log_a0, step, values)`` (for :func:`kernel_table`),
+    computed once per process."""
     log_a = np.arange(_LOG_A[0], _LOG_A[1] + 0.5 * _LOG_STEP, _LOG_STEP)
     return float(log_a[0]), _LOG_STEP, np.array([displacement_integral(math.exp(v)) for v in log_a])
 
@@ -174,17 +176,17 @@ def strip_pressure_nb(penetration, long_radius, lo, hi, width, eps, E_star, near
         t = u - k
         i1[i] += x2 * ((1.0 - t) * near_table[0, k] + t * near_table[0, k + 1])
         for m in range(1, max(i - lo, hi - 1 - i) + 1):
+            left = i - m >= lo and half_length[i - m] > 0.0
+            right = i + m < hi and half_length[i + m] > 0.0
+            if not (left or right):
+                continue
             if m < near:
                 d = (1.0 - t) * near_table[m, k] + t * near_table[m, k + 1]
             else:
-                left = i - m >= lo and half_length[i - m] > 0.0
-                right = i + m < hi and half_length[i + m] > 0.0
-                if not (left or right):
-                    continue
                 d = far[m, 0] + x2 / (width * width) * far[m, 1]
-            if i - m >= lo and half_length[i - m] > 0.0:
+            if left:
                 i1[i - m] += x2 * d
-            if i + m < hi and half_length[i + m] > 0.0:
+            if right:
                 i1[i + m] += x2 * d
     for j in range(lo, hi):
         if half_length[j] == 0.0:
