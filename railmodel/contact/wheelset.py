@@ -159,8 +159,8 @@ def law_params(table, material):
     Returns
     -------
     tuple
-        Table arrays, material vector ``(r0, G, nu, mu, alpha, v_min, model, eps)``
-        (``model`` the index in :data:`NORMAL_CONTACT`), FASTSIM grid, work
+        Table arrays, material vector ``(r0, G, nu, mu, alpha, v_min, model, eps,
+        strip width)`` (``model`` the index in :data:`NORMAL_CONTACT`), FASTSIM grid, work
         arrays, and the strips' arrays: strips, strip gaps, the tabulated G
         of :mod:`railmodel.contact.kik_piotrowski` and their work arrays.
     """
@@ -187,7 +187,8 @@ def law_params(table, material):
     # per strip, bounds on |c| (m) and |tan| of its contact angle for roll within STRIP_ANGLE: the gap
     # correction of strip_contact_nb is at most |h - h0| + c_max (|droll| + tan_max yaw^2 / 2)
     arm, radius = table.strips[:, STRIP_FIELD["arm"]], table.strips[:, STRIP_FIELD["radius"]]
-    tan_max = np.tan(np.minimum(np.abs(angle) + STRIP_ANGLE, 1.5))
+    steepest = np.abs(angle) + STRIP_ANGLE
+    tan_max = np.where(steepest < 0.5 * np.pi, np.tan(steepest), np.inf)  # no bound at 90 deg: never skipped
     reach = np.ascontiguousarray(np.stack([arm + radius * (STRIP_ANGLE + tan_max), tan_max], axis=-1))
     strip_work = (np.empty(n), np.empty(n), np.empty(n), np.empty(n), trig, reach,
                   np.empty((2 * n, N_LANE_FIELDS)))
