@@ -105,13 +105,14 @@ def test_strip_gaps_touch_where_the_zones_touch(plain_table):
     assert np.all(zone_gap < 1e-9)
 
 
-def _press(table, material, shift, approach):
-    """Force and patches of a wheelset at the table's rigid contact, pressed down by ``approach`` (m)."""
+def _press(table, material, shift, approach, spin=10.0 / R0):
+    """Force and patches of a wheelset at the table's rigid contact, pressed down by ``approach`` (m), at
+    10 m/s, its wheels turning at ``spin`` (rad/s; default rolling)."""
     roll, height, _ = interpolate_table(table, [shift])
     params = law_params(table, material)
     A = wheelset_orientation(np.zeros(1), roll)
     v = np.array([[10.0, 0.0, 0.0]])
-    w = (10.0 / R0) * A[:, :, 1]
+    w = spin * A[:, :, 1]
     F, M, P = np.zeros((1, 3)), np.zeros((1, 3)), np.zeros((1, 2, 2, N_PATCH_FIELDS))
     train_contact_nb(params, np.zeros(1), np.array([shift]), np.array([R0 + height[0] - approach]), A, v, w, F, M, P)
     return F[0], P[0]
@@ -137,13 +138,7 @@ def test_kik_piotrowski_law_carries_the_wheel_loads_like_hertz_on_plain_track(pl
 def test_kik_piotrowski_creep_force_saturates_at_friction(plain_table):
     """A locked wheelset sliding at 10 m/s: every loaded patch's creep force is mu N (FASTSIM's full
     sliding), tolerance 1 %."""
-    material = ContactMaterial(normal_contact="kik_piotrowski", friction=0.3)
-    roll, height, _ = interpolate_table(plain_table, [0.0])
-    params = law_params(plain_table, material)
-    A = wheelset_orientation(np.zeros(1), roll)
-    F, M, P = np.zeros((1, 3)), np.zeros((1, 3)), np.zeros((1, 2, 2, N_PATCH_FIELDS))
-    train_contact_nb(params, np.zeros(1), np.zeros(1), np.array([R0 + height[0] - 60e-6]), A,
-                     np.array([[10.0, 0.0, 0.0]]), np.zeros((1, 3)), F, M, P)
+    _, P = _press(plain_table, ContactMaterial(normal_contact="kik_piotrowski", friction=0.3), 0.0, 60e-6, spin=0.0)
     N = P[..., PF["normal_force"]]
     T = np.hypot(P[..., PF["creep_force_long"]], P[..., PF["creep_force_lat"]])
     assert N.max() > 1e4
