@@ -96,8 +96,46 @@ _FAR = 2.0
 
 
 @njit(inline="always")
+def box_sums_nb(values, lo, hi, length, out):
+    """``out[k - lo]``, the sum of ``values[i]`` for ``k - length < i <= k`` and ``lo <= i < hi``, for
+    ``lo <= k < hi + length - 1``: a running sum, whose cost does not grow with ``length``."""
+    run = 0.0
+    for k in range(lo, hi + length - 1):
+        if k < hi:
+            run += values[k]
+        if k - length >= lo:
+            run -= values[k - length]
+        out[k - lo] = run
+
+
+@njit(inline="always")
+def sliding_max_nb(values, lo, hi, window, queue, out):
+    """``out[j]``, the largest of ``values[i]`` for ``|i - j| <= window`` and ``lo <= i < hi``, for ``lo <= j < hi``.
+
+    A monotone queue of indices (``queue``, int work array of ``hi - lo``
+    entries or more): each value enters and leaves it once, so that the cost
+    does not grow with the window.
+    """
+    head = 0
+    tail = 0
+    entering = lo
+    for j in range(lo, hi):
+        end = min(hi, j + window + 1)
+        while entering < end:
+            v = values[entering]
+            while tail > head and values[queue[tail - 1]] <= v:
+                tail -= 1
+            queue[tail] = entering
+            tail += 1
+            entering += 1
+        while queue[head] < j - window:
+            head += 1
+        out[j] = values[queue[head]]
+
+
+@njit(inline="always")
 def strip_pressure_nb(penetration, long_radius, lo, hi, width, eps, E_star, near_table, far,
-                      half_length, scale, i1):
+                      half_length, scale, i1, window_max, queue, box):
     """Kik-Piotrowski pressure on the strips ``lo .. hi - 1`` of a wheel: ``p_j(x) = C_j sqrt(x_j**2 - x**2)``.
 
     Parameters
@@ -120,7 +158,10 @@ def strip_pressure_nb(penetration, long_radius, lo, hi, width, eps, E_star, near
         Written for ``lo <= j < hi``: the half-length ``x_j`` of each strip's
         part of the patch (m, 0 outside the patch), its pressure scale
         ``C_j`` (Pa/m) and the displacement integral ``I1`` at its centre
-        (m^2).
+        (m^2; also written outside the patch, where it has no meaning).
+    window_max : ndarray (n,), queue : int ndarray (n,), box : ndarray (2, n + 2 W + 2)
+        Work arrays (:func:`sliding_max_nb`, :func:`box_sums_nb`; ``W`` the
+        window in strips, ``int(WINDOW / width)``).
 
     Returns
     -------
@@ -138,13 +179,16 @@ def strip_pressure_nb(penetration, long_radius, lo, hi, width, eps, E_star, near
     - the displacement condition is met on average over the strips within
       :data:`WINDOW`, weighted by their load and a triangular window:
       ``C_j = pi E* sum_o K_jo s_o d_o / sum_o K_jo s_o I1(o)``, ``s_o = x_o**2``,
-      with ``I1(o)`` the displacement integral of all the wheel's strips in
-      the patch at strip ``o``'s centre.
+      ``K_jo = W + 1 - |o - j|`` (``W`` strips within the window), with
+      ``I1(o)`` the displacement integral of all the wheel's strips in the
+      patch at strip ``o``'s centre. The triangular window is a box of
+      ``W + 1`` strips run twice, so that its cost does not grow with it.
 
     Every point of a Hertz patch meets the displacement condition, so that
     for a Hertzian gap this is Kik-Piotrowski's method with one pressure scale.
     """
     window = int(WINDOW / width)
+    sliding_max_nb(penetration, lo, hi, window, queue, window_max)  # no strip outside lo .. hi - 1 overlaps
     count = 0
     for j in range(lo, hi):
         half_length[j] = 0.0
@@ -152,55 +196,50 @@ def strip_pressure_nb(penetration, long_radius, lo, hi, width, eps, E_star, near
         i1[j] = 0.0
         if penetration[j] <= 0.0:
             continue
-        top = 0.0
-        for i in range(max(lo, j - window), min(hi, j + window + 1)):  # no strip outside overlaps
-            top = max(top, penetration[i])
-        g = penetration[j] - (1.0 - eps) * top
+        g = penetration[j] - (1.0 - eps) * window_max[j]
         if g > 0.0:
             half_length[j] = math.sqrt(2.0 * long_radius[j] * g)
             count += 1
     if count == 0:
         return 0
     # I1(o) = sum_i x_i^2 D_i(|o - i|), D_i(m) = G((m + 1/2) w / x_i) - G((m - 1/2) w / x_i) (G is odd), and far from
-    # the source its asymptote (G(a) ~ (pi/2)(ln 2a + ln 2 + 1/2) + pi / (32 a^2))
+    # the source its asymptote (G(a) ~ (pi/2)(ln 2a + ln 2 + 1/2) + pi / (32 a^2)); added to every strip between lo
+    # and hi (those outside the patch are not used), so that the loops over targets have no branches
     for i in range(lo, hi):
         x = half_length[i]
         if x == 0.0:
             continue
         x2 = x * x
         kappa = x / width
-        near = min(_FAR * kappa + 0.5, near_table.shape[0] - 1.0)
-        # D(m) near the source from the table over (m, x / w), linear in x / w
+        # D(m) for m < near from the table over (x / w, m), linear in x / w
+        near = min(_FAR * kappa + 0.5, near_table.shape[1] - 1.0)
+        reach = int(math.ceil(near)) - 1  # the largest m < near
         u = kappa / _KAPPA_STEP
-        k = min(int(u), near_table.shape[1] - 2)
+        k = min(int(u), near_table.shape[0] - 2)
         t = u - k
-        i1[i] += x2 * ((1.0 - t) * near_table[0, k] + t * near_table[0, k + 1])
-        for m in range(1, max(i - lo, hi - 1 - i) + 1):
-            left = i - m >= lo and half_length[i - m] > 0.0
-            right = i + m < hi and half_length[i + m] > 0.0
-            if not (left or right):
-                continue
-            if m < near:
-                d = (1.0 - t) * near_table[m, k] + t * near_table[m, k + 1]
-            else:
-                d = far[m, 0] + x2 / (width * width) * far[m, 1]
-            if left:
-                i1[i - m] += x2 * d
-            if right:
-                i1[i + m] += x2 * d
+        row0, row1 = near_table[k], near_table[k + 1]
+        i1[i] += x2 * ((1.0 - t) * row0[0] + t * row1[0])
+        for m in range(1, min(hi - i, reach + 1)):
+            i1[i + m] += x2 * ((1.0 - t) * row0[m] + t * row1[m])
+        for m in range(1, min(i - lo, reach) + 1):
+            i1[i - m] += x2 * ((1.0 - t) * row0[m] + t * row1[m])
+        x2w = x2 / (width * width)
+        for m in range(reach + 1, hi - i):
+            i1[i + m] += x2 * (far[0, m] + x2w * far[1, m])
+        for m in range(reach + 1, i - lo + 1):
+            i1[i - m] += x2 * (far[0, m] + x2w * far[1, m])
+    # sum_o K_jo v_o = sum_{p = 0}^{W} sum_{q = 0}^{W} v_{j + p - q}: two running box sums of W + 1 strips
+    for o in range(lo, hi):
+        s_o = half_length[o] * half_length[o]
+        scale[o] = s_o * penetration[o]
+        window_max[o] = s_o * i1[o]
+    for values in (scale, window_max):
+        box_sums_nb(values, lo, hi, window + 1, box[0])
+        box_sums_nb(box[0], 0, hi - lo + window, window + 1, box[1])
+        for j in range(lo, hi):
+            values[j] = box[1][j - lo + window]
     for j in range(lo, hi):
-        if half_length[j] == 0.0:
-            continue
-        num = 0.0
-        den = 0.0
-        for o in range(max(lo, j - window), min(hi, j + window + 1)):
-            xo = half_length[o]
-            if xo == 0.0:
-                continue
-            k = (1.0 - abs(o - j) / (window + 1.0)) * xo * xo
-            num += k * penetration[o]
-            den += k * i1[o]
-        scale[j] = math.pi * E_star * num / den
+        scale[j] = math.pi * E_star * scale[j] / window_max[j] if half_length[j] > 0.0 else 0.0
     return count
 
 
@@ -231,9 +270,10 @@ def kik_piotrowski_patch(penetration, long_radius, width, E_star, eps=VIRTUAL_PE
     R = np.ascontiguousarray(np.broadcast_to(np.asarray(long_radius, float), d.shape))
     if d.ndim != 1 or d.max() <= 0:
         raise ValueError("kik_piotrowski_patch: need a 1-D penetration profile with some overlap")
-    half_length, scale, i1 = np.zeros(d.size), np.zeros(d.size), np.zeros(d.size)
+    half_length, scale, i1, window_max = np.zeros(d.size), np.zeros(d.size), np.zeros(d.size), np.zeros(d.size)
     count = strip_pressure_nb(d, R, 0, d.size, float(width), float(eps), float(E_star), *kernel_table(d.size),
-                              half_length, scale, i1)
+                              half_length, scale, i1, window_max, np.zeros(d.size, dtype=np.int64),
+                              np.zeros((2, d.size + 2 * int(WINDOW / width) + 2)))
     return dict(normal_force=float(np.sum(scale * 0.5 * np.pi * half_length**2 * width)),
                 x_max=float(half_length.max()), half_width=0.5 * count * width,
                 area=float(np.sum(2 * half_length * width)), half_length=half_length, scale=scale)
@@ -252,9 +292,10 @@ def kernel_table(strips):
     ``D(m) = G((m + 1/2) w / x) - G((m - 1/2) w / x)`` (``m >= 1``) and
     ``D(0) = 2 G(w / (2 x))``, the share of a source strip of half-length
     ``x`` in the displacement integral at ``m`` strips from it:
-    ``near_table[m, k]`` at ``x / w = k * 0.05`` for the offsets within
-    ``2 x / w`` (:data:`_FAR`), and for ``m = 1 .. strips`` the asymptote
-    beyond, ``D(m) = far[m, 0] + (x / w)**2 far[m, 1]``.
+    ``near_table[k, m]`` at ``x / w = k * 0.05`` for the offsets within
+    ``2 x / w`` (:data:`_FAR`; a row per ``x / w``, so that the kernel reads
+    a source's offsets in order), and for ``m = 1 .. strips`` the asymptote
+    beyond, ``D(m) = far[0, m] + (x / w)**2 far[1, m]``.
     """
     log_a0, step, values = displacement_table()
     kappa = np.arange(0.0, _KAPPA_MAX + 2 * _KAPPA_STEP, _KAPPA_STEP)
@@ -269,5 +310,5 @@ def kernel_table(strips):
     m = np.arange(strips + 1, dtype=float)
     m[0] = 1.0  # unused
     far = np.stack([0.5 * np.pi * np.log((m + 0.5) / (m - 0.5)),
-                    np.pi / 32.0 * (1.0 / (m - 0.5) ** 2 - 1.0 / (m + 0.5) ** 2)], axis=-1)
-    return np.ascontiguousarray(near_table), far
+                    np.pi / 32.0 * (1.0 / (m - 0.5) ** 2 - 1.0 / (m + 0.5) ** 2)])
+    return np.ascontiguousarray(near_table.T), far

@@ -75,7 +75,9 @@ from railmodel.contact.fields import PATCH_FIELDS
 from railmodel.contact.geometry import STRIP_FIELDS, STRIP_WIDTH, place_pair, wheelset_contact
 from railmodel.contact.hertz import contact_modulus, hertz_constants
 from railmodel.contact.kalker import kalker_coefficients_nb
-from railmodel.contact.kik_piotrowski import VIRTUAL_PENETRATION, WINDOW, kernel_table, strip_pressure_nb
+from railmodel.contact.kik_piotrowski import (
+    VIRTUAL_PENETRATION, WINDOW, box_sums_nb, kernel_table, sliding_max_nb, strip_pressure_nb,
+)
 from railmodel.contact.tables import FIELD as TF
 from railmodel.contact.tables import TABLE_FIELDS, table_point_nb, table_weights_nb
 from railmodel.errors import RailmodelError
@@ -191,7 +193,8 @@ def law_params(table, material):
     tan_max = np.where(steepest < 0.5 * np.pi, np.tan(steepest), np.inf)  # no bound at 90 deg: never skipped
     reach = np.ascontiguousarray(np.stack([arm + radius * (STRIP_ANGLE + tan_max), tan_max], axis=-1))
     strip_work = (np.empty(n), np.empty(n), np.empty(n), np.empty(n), trig, reach,
-                  np.empty((2 * n, N_LANE_FIELDS)))
+                  np.empty((2 * n, N_LANE_FIELDS)), np.empty(n), np.empty(n, dtype=np.int64),
+                  np.empty((2, n + 2 * int(WINDOW / STRIP_WIDTH) + 2)))
     return table.kernel_arrays() + (m, grid) + work + table.strip_arrays() + kernel_table(n) + strip_work
 
 
@@ -403,7 +406,8 @@ def strip_contact_nb(params, s, lateral, height, height0, roll, roll0, yaw, v, w
     strips of its two regions.
     """
     (shift0, dshift, station, roll_t, height_t, zones_t, m, grid, z, r, lanes, kin, points, which,
-     strips, strip_gap, near_table, far, pen, half_length, scale, i1, trig, reach, lane_data) = params
+     strips, strip_gap, near_table, far, pen, half_length, scale, i1, trig, reach, lane_data, window_max, queue,
+     box) = params
     G, nu, mu, alpha, eps, width = m[1], m[2], m[3], m[4], m[7], m[8]
     E_star = G / (1.0 - nu)  # E / (2 (1 - nu^2)) with G = E / (2 (1 + nu))
     nx = grid[0]
@@ -435,8 +439,11 @@ def strip_contact_nb(params, s, lateral, height, height0, roll, roll0, yaw, v, w
                 lo = min(lo, j)
                 hi = j + 1
         if hi <= lo or strip_pressure_nb(pen, strips[:, 4], lo, hi, width, eps, E_star, near_table, far,
-                                         half_length, scale, i1) == 0:
+                                         half_length, scale, i1, window_max, queue, box) == 0:
             continue
+        # the equivalent ellipse of the strips within the window around each: largest half-length, area
+        sliding_max_nb(half_length, lo, hi, window, queue, window_max)
+        box_sums_nb(half_length, lo, hi, 2 * window + 1, box[0])
         for j in range(lo, hi):
             x = half_length[j]
             if x == 0.0:
@@ -454,13 +461,8 @@ def strip_contact_nb(params, s, lateral, height, height0, roll, roll0, yaw, v, w
             N = scale[j] * 0.5 * math.pi * x * x * width * (1.0 - alpha * (vp1 * n1 + vp2 * n2))
             if N <= 0.0:
                 continue
-            # the equivalent ellipse of the strips around this one: its flexibility
-            a_e = 0.0
-            area = 0.0
-            for i in range(max(lo, j - window), min(hi, j + window + 1)):
-                a_e = max(a_e, half_length[i])
-                area += 2.0 * half_length[i] * width
-            b_e = area / (math.pi * a_e)
+            a_e = window_max[j]
+            b_e = 2.0 * width * box[0, j - lo + window] / (math.pi * a_e)
             C11, C22, C23 = kalker_coefficients_nb(a_e / b_e, nu)
             xi = vp0 / speed
             eta = (vp1 * ca + vp2 * sg * sa) / speed
