@@ -22,10 +22,18 @@ run also its output sampling). One-off
 set-up (contact table from the disk cache, numba compilation, model
 assembly) is timed separately as ``setup_s``: a warm-up run of 10 ms
 compiles the kernels first.
+
+A shared machine's speed drifts by tens of per cent over a minute, so the
+pair (contact run, floor run) is repeated and the figures are the medians
+over the pairs; ``ratios`` lists each pair's ratio. The contact kernels
+share the wheelsets among numba's threads (``threads``).
 """
 
 import time
 from pathlib import Path
+
+import numba
+import numpy as np
 
 #: the default benchmark scenario (shipped)
 DEFAULT_SCENARIO = Path(__file__).resolve().parents[1] / "scenarios" / "turnout_braking.yaml"
@@ -80,8 +88,8 @@ def floor_run(setup, duration, effort_start_time=None):
     return wall, state["steps"], int(model.dof), newton_counts(mbs)
 
 
-def train_benchmark(scenario=DEFAULT_SCENARIO, duration=10.0, progress=False, normal_contact=None):
-    """Time the contact run and the floor run of a scenario's train.
+def train_benchmark(scenario=DEFAULT_SCENARIO, duration=10.0, progress=False, normal_contact=None, repeats=1):
+    """Time the contact run and the floor run of a scenario's train, ``repeats`` times each, in turn.
 
     ``normal_contact`` replaces the scenario's ``simulation.normal_contact``
     (``hertz`` or ``kik_piotrowski``).
@@ -97,7 +105,8 @@ def train_benchmark(scenario=DEFAULT_SCENARIO, duration=10.0, progress=False, no
         the floor's ``floor_newton_iterations``, ``floor_jacobian_updates``
         (Exudyn's counts: the iterations per step and the Jacobian updates
         that make the ratio), ``derailed``, ``max_Y_Q``, ``scenario``,
-        ``normal_contact``.
+        ``normal_contact``; the times and the ratio are medians over the
+        repeats, ``ratios`` each repeat's, ``threads`` numba's threads.
     """
     from railmodel.config import load_scenario
     from railmodel.simulation import simulate
@@ -108,18 +117,25 @@ def train_benchmark(scenario=DEFAULT_SCENARIO, duration=10.0, progress=False, no
         setup = setup.with_simulation(normal_contact=normal_contact)
     simulate(setup, duration=0.01, curving=False)  # warm-up: contact table from cache, numba compilation
     setup_s = time.perf_counter() - t0
-    result = simulate(setup, duration=duration, progress=progress, curving=False)
-    st = result.stats
-    t_start = result.dataset.attrs.get("effort_start_s", -1.0)
-    floor_wall, floor_steps, dof, floor_counts = floor_run(setup, st["sim_time_s"],
-                                                           t_start if t_start >= 0 else None)
+    walls, floors = [], []
+    for _ in range(repeats):
+        result = simulate(setup, duration=duration, progress=progress, curving=False)
+        st = result.stats
+        t_start = result.dataset.attrs.get("effort_start_s", -1.0)
+        floor_wall, floor_steps, dof, floor_counts = floor_run(setup, st["sim_time_s"],
+                                                               t_start if t_start >= 0 else None)
+        walls.append(st["solve_wall_s"])
+        floors.append(floor_wall)
+    ratios = [w / f for w, f in zip(walls, floors)]
     return {
         "scenario": str(scenario),
         "normal_contact": setup.scenario.simulation.normal_contact,
         "sim_time_s": st["sim_time_s"],
-        "wall_s": st["solve_wall_s"],
-        "floor_wall_s": floor_wall,
-        "ratio_vs_floor": st["solve_wall_s"] / floor_wall,
+        "wall_s": float(np.median(walls)),
+        "floor_wall_s": float(np.median(floors)),
+        "ratio_vs_floor": float(np.median(ratios)),
+        "ratios": ratios,
+        "threads": numba.get_num_threads(),
         "dof": dof,
         "steps": st["steps"],
         "floor_steps": floor_steps,

@@ -39,16 +39,21 @@ def _add_contact(sub):
 
 def _train(args):
     from railmodel.bench_train import DEFAULT_SCENARIO, train_benchmark
+    from railmodel.errors import RailmodelError
+
+    if args.repeat < 1:
+        raise RailmodelError(f"--repeat = {args.repeat}: expected a whole number of 1 or more")
 
     res = train_benchmark(scenario=args.scenario or DEFAULT_SCENARIO, duration=args.duration,
-                          progress=not args.json, normal_contact=args.normal_contact)
+                          progress=not args.json, normal_contact=args.normal_contact, repeats=args.repeat)
     if args.json:
         print(json.dumps(res, indent=2))
     else:
-        print(f"{res['dof']} DOF, {res['normal_contact']} contact, {res['sim_time_s']:.2f} s simulated in "
-              f"{res['steps']} steps: contact "
+        print(f"{res['dof']} DOF, {res['normal_contact']} contact, {res['threads']} threads, "
+              f"{res['sim_time_s']:.2f} s simulated in {res['steps']} steps: contact "
               f"{res['wall_s']:.1f} s wall, linear-spring floor {res['floor_wall_s']:.1f} s, ratio "
-              f"{res['ratio_vs_floor']:.2f} (set-up {res['setup_s']:.1f} s not included)")
+              f"{res['ratio_vs_floor']:.2f} (median of {len(res['ratios'])}: "
+              f"{', '.join(f'{r:.2f}' for r in res['ratios'])}; set-up {res['setup_s']:.1f} s not included)")
     return 0
 
 
@@ -67,6 +72,8 @@ def _add_train(sub):
     p.add_argument("--scenario", help="scenario YAML (default: the shipped turnout_braking.yaml)")
     p.add_argument("--normal-contact", choices=("hertz", "kik_piotrowski"),
                    help="normal contact model instead of the scenario's simulation.normal_contact")
+    p.add_argument("--repeat", type=int, default=3,
+                   help="pairs of runs (contact, floor) in turn; the medians are reported (default 3)")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=_train)
 
