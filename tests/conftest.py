@@ -1,6 +1,11 @@
 """Fixtures shared by several test files."""
 
-import dataclasses
+import os
+
+if "PYTEST_XDIST_WORKER" in os.environ:  # the workers share the cores: one numba thread each (before numba loads)
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+import dataclasses  # noqa: E402
 from pathlib import Path
 
 import pytest

@@ -6,6 +6,11 @@ real contact library plugs into the same law interface
 (railmodel.model.contact_object module docstring).
 """
 
+import json
+import os
+import subprocess
+import sys
+
 import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
@@ -13,7 +18,9 @@ import pytest
 from numba import njit
 from scipy.spatial.transform import Rotation
 
-from railmodel.model.contact_object import N_FIELDS, PATCH_FIELDS, WheelRailContact, bound_kernels, wheel_sums
+from railmodel.model.contact_object import (
+    N_FIELDS, PATCH_FIELDS, WheelRailContact, bound_kernels, spread_order, thread_params, wheel_sums,
+)
 from railmodel.track import Alignment
 
 G = 9.81
@@ -179,8 +186,8 @@ def test_jacobian_against_central_differences():
     qt = np.concatenate([[10.0, 0.05, -0.02], [0.1, 10.0 / R0 * 1.01, 0.03]])
     dq, dv = np.zeros((1, 6, 6)), np.zeros((1, 6, 6))
     _, jacobian_blocks = bound_kernels(contact.law)
-    jacobian_blocks(contact.params, contact.table, q, qt, contact.ref, contact.s_guess.copy(),
-                    1e-8, 1e-8, 1e-6, dq, dv, np.zeros((1, 2, 2, N_FIELDS)))
+    jacobian_blocks(thread_params(contact.params), contact.table, q, qt, contact.ref, contact.s_guess.copy(),
+                    1e-8, 1e-8, 1e-6, dq, dv, np.zeros((1, 2, 2, N_FIELDS)), spread_order(1))
     A = Rotation.from_rotvec(contact.ref[0, 3:] + q[3:])
     num_q, num_v = np.zeros((6, 6)), np.zeros((6, 6))
     for j in range(6):
@@ -257,3 +264,58 @@ def test_patch_fields_have_one_definition():
     assert PATCH_FIELDS == LAW_FIELDS[:N_FIELDS] == fields.INTERFACE
     assert LAW_FIELDS == fields.PATCH_FIELDS and len(set(LAW_FIELDS)) == len(LAW_FIELDS)
     assert {fields.UNITS[n] for n in ("normal_force", "Y", "Q")} == {"N"} and fields.UNITS["spin"] == "1/m"
+
+
+THREADS_SCRIPT = r"""
+import json
+import numba
+import numpy as np
+from scipy.spatial.transform import Rotation
+from railmodel.bench import benchmark_states
+from railmodel.contact.geometry import WheelRailPair
+from railmodel.contact.tables import build_contact_table
+from railmodel.contact.wheelset import N_PATCH_FIELDS, ContactMaterial, law_params
+from railmodel.model.contact_object import all_generalized_forces, spread_order, thread_params
+from railmodel.profiles import load_profile
+from railmodel.track import Alignment
+
+n = 32
+track = Alignment.from_segments([{"type": "tangent", "length": 100.0}]).table
+pair = WheelRailPair(load_profile("S1002"), load_profile("60E1"))
+result = {}
+for model in ("hertz", "kik_piotrowski"):
+    material = ContactMaterial(normal_contact=model)
+    table = build_contact_table(pair, shift_max=0.008, E_star=material.contact_modulus)
+    s, lateral, vertical, A, v, w = benchmark_states(table, n)
+    ref = np.zeros((n, 6))
+    ref[:, 0] = 10.0 + 2.5 * np.arange(n)
+    q, qt = np.zeros((n, 6)), np.zeros((n, 6))
+    q[:, 1], q[:, 2], q[:, 3:] = lateral, vertical, Rotation.from_matrix(A).as_rotvec()
+    qt[:, :3], qt[:, 3:] = v, np.einsum("kji,kj->ki", A, w)  # angular velocity in body axes
+    params = thread_params(law_params(table, material))
+    forces = []
+    for threads in (1, 2):
+        numba.set_num_threads(threads)
+        for _ in range(50):  # the threads busy at once (a first call may find the second thread asleep)
+            out = np.zeros(6 * n)
+            all_generalized_forces(params, track, q.ravel(), qt.ravel(), ref, ref[:, 0].copy(), out,
+                                   np.zeros((n, 2, 2, N_PATCH_FIELDS)), np.zeros((n, 7)), spread_order(n))
+            forces.append(out.reshape(n, 6))
+    result[model] = [all(np.array_equal(forces[0], f) for f in forces), float(forces[0][:, 2].min())]
+print(json.dumps(result))
+"""
+
+
+def test_forces_do_not_depend_on_the_number_of_threads(tmp_path):
+    """The kernels share the wheelsets among numba's threads; each wheelset's force is computed by one thread
+    alone, so 1 and 2 threads give the same forces bit for bit (both normal contact models, 32 wheelsets
+    over tread and flange contact, 50 calls each). Run in a process of its own with 2 threads (test workers
+    have one)."""
+    env = dict(os.environ, NUMBA_NUM_THREADS="2")
+    run = subprocess.run([sys.executable, "-c", THREADS_SCRIPT], env=env, capture_output=True, text=True,
+                         timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    result = json.loads(run.stdout.strip().splitlines()[-1])
+    for model, (same, least_vertical) in result.items():
+        assert same, model
+        assert least_vertical > 2e4, model  # every wheelset pressed onto the rails (0.1 mm approach)

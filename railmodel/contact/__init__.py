@@ -24,7 +24,7 @@ from railmodel.contact.hertz import (
     hertz_normal_force_nb,
     hertz_shape_nb,
 )
-from railmodel.contact.kalker import kalker_coefficients, kalker_coefficients_nb
+from railmodel.contact.kalker import kalker_coefficients, kalker_coefficients_nb, kalker_rows_nb
 
 __all__ = [
     "complete_elliptic_integrals_nb",
@@ -43,6 +43,7 @@ __all__ = [
     "hertz_shape_nb",
     "kalker_coefficients",
     "kalker_coefficients_nb",
+    "kalker_rows_nb",
 ]
 
 # contact geometry, tables and the wheelset contact law (docs/contact_geometry.md)

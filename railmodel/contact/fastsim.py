@@ -72,7 +72,7 @@ import math
 import numpy as np
 from numba import njit
 
-from railmodel.contact.kalker import kalker_coefficients, kalker_coefficients_nb
+from railmodel.contact.kalker import kalker_coefficients, kalker_coefficients_nb, kalker_rows_nb
 
 __all__ = ["fastsim_nb", "fastsim_patch_nb", "setup_lanes_nb", "march_lanes_nb", "reduce_lanes_nb",
            "setup_strip_lane_nb", "reduce_strip_lane_nb", "fastsim",
@@ -229,7 +229,7 @@ def fastsim_nb(a, b, N, xi, eta, phi, G, nu, mu, nx, ny, Fx, Fy, Mz):
     work = np.empty((9, n * ny))
     for i in range(n):
         if N[i] > 0.0 and a[i] > 0.0 and b[i] > 0.0:
-            c11, c22, c23 = kalker_coefficients_nb(a[i] / b[i], nu[i])
+            c11, c22, c23 = kalker_coefficients_nb(a[i] / b[i], nu[i], kalker_rows_nb(nu[i]))
         else:
             c11, c22, c23 = 1.0, 1.0, 1.0
         setup_lanes_nb(work, i * ny, a[i], b[i], N[i], xi[i], eta[i], phi[i], G[i], mu[i],

@@ -54,6 +54,7 @@ __all__ = [
     "KALKER_TABLE",
     "kalker_coefficients_nb",
     "kalker_coefficients",
+    "kalker_rows_nb",
 ]
 
 #: Poisson's ratios of the table columns.
@@ -104,8 +105,20 @@ def _table_value(table, case, row, coef, nu):
 
 
 @njit(cache=True)
-def _table_coefficients(table, case, g, nu):
-    """C11, C22, C23 for 0.1 <= g <= 1, linear in g between rows."""
+def kalker_rows_nb(nu):
+    """Kalker's Table E3 at Poisson's ratio ``nu`` (linear in 1/C between its columns): ``rows[case, row,
+    coefficient]``, for :func:`kalker_coefficients_nb` (computed once per material)."""
+    rows = np.empty(KALKER_TABLE.shape[:3])
+    for case in range(rows.shape[0]):
+        for row in range(rows.shape[1]):
+            for coef in range(rows.shape[2]):
+                rows[case, row, coef] = _table_value(KALKER_TABLE, case, row, coef, nu)
+    return rows
+
+
+@njit(cache=True)
+def _table_coefficients(rows, case, g):
+    """C11, C22, C23 for 0.1 <= g <= 1, linear in g between the rows of :func:`kalker_rows_nb`."""
     x = (g - 0.1) * 10.0
     row = int(x)
     if row > 8:
@@ -113,9 +126,9 @@ def _table_coefficients(table, case, g, nu):
     if row < 0:
         row = 0
     w = x - row
-    c11 = (1.0 - w) * _table_value(table, case, row, 0, nu) + w * _table_value(table, case, row + 1, 0, nu)
-    c22 = (1.0 - w) * _table_value(table, case, row, 1, nu) + w * _table_value(table, case, row + 1, 1, nu)
-    c23 = (1.0 - w) * _table_value(table, case, row, 2, nu) + w * _table_value(table, case, row + 1, 2, nu)
+    c11 = (1.0 - w) * rows[case, row, 0] + w * rows[case, row + 1, 0]
+    c22 = (1.0 - w) * rows[case, row, 1] + w * rows[case, row + 1, 1]
+    c23 = (1.0 - w) * rows[case, row, 2] + w * rows[case, row + 1, 2]
     return c11, c22, c23
 
 
@@ -137,7 +150,7 @@ def _asymptotic_coefficients(case, g, nu):
 
 
 @njit(cache=True)
-def kalker_coefficients_nb(a_over_b, nu):
+def kalker_coefficients_nb(a_over_b, nu, rows):
     """Kalker's creepage coefficients for one contact ellipse (compiled).
 
     Parameters
@@ -146,6 +159,8 @@ def kalker_coefficients_nb(a_over_b, nu):
         Semi-axis ratio a/b (a rolling direction, b lateral), > 0.
     nu : float
         Poisson's ratio, 0 <= nu <= 0.5 (not checked here).
+    rows : ndarray
+        :func:`kalker_rows_nb` of ``nu``.
 
     Returns
     -------
@@ -158,8 +173,8 @@ def kalker_coefficients_nb(a_over_b, nu):
     else:
         case, g = 1, 1.0 / a_over_b
     if g >= 0.1:
-        return _table_coefficients(KALKER_TABLE, case, g, nu)
-    t11, t22, t23 = _table_coefficients(KALKER_TABLE, case, 0.1, nu)
+        return _table_coefficients(rows, case, g)
+    t11, t22, t23 = _table_coefficients(rows, case, 0.1)
     s11, s22, s23 = _asymptotic_coefficients(case, 0.1, nu)
     c11, c22, c23 = _asymptotic_coefficients(case, g, nu)
     return c11 * t11 / s11, c22 * t22 / s22, c23 * t23 / s23
@@ -168,7 +183,7 @@ def kalker_coefficients_nb(a_over_b, nu):
 @njit(cache=True)
 def _kalker_array(ab, nu, c11, c22, c23):
     for i in range(ab.size):
-        c11[i], c22[i], c23[i] = kalker_coefficients_nb(ab[i], nu[i])
+        c11[i], c22[i], c23[i] = kalker_coefficients_nb(ab[i], nu[i], kalker_rows_nb(nu[i]))
 
 
 def kalker_coefficients(a_over_b, nu):

@@ -74,7 +74,7 @@ from railmodel.contact.fastsim import (fastsim_patch_nb, march_lanes_nb, reduce_
 from railmodel.contact.fields import PATCH_FIELDS
 from railmodel.contact.geometry import STRIP_FIELDS, STRIP_WIDTH, place_pair, wheelset_contact
 from railmodel.contact.hertz import contact_modulus, hertz_constants
-from railmodel.contact.kalker import kalker_coefficients_nb
+from railmodel.contact.kalker import kalker_coefficients_nb, kalker_rows_nb
 from railmodel.contact.kik_piotrowski import (
     VIRTUAL_PENETRATION, WINDOW, box_sums_nb, kernel_table, sliding_max_nb, strip_pressure_nb,
 )
@@ -163,8 +163,12 @@ def law_params(table, material):
     tuple
         Table arrays, material vector ``(r0, G, nu, mu, alpha, v_min, model, eps,
         strip width)`` (``model`` the index in :data:`NORMAL_CONTACT`), FASTSIM grid, work
-        arrays, and the strips' arrays: strips, strip gaps, the tabulated G
-        of :mod:`railmodel.contact.kik_piotrowski` and their work arrays.
+        arrays, the strips' arrays: strips, strip gaps, the tabulated G
+        of :mod:`railmodel.contact.kik_piotrowski` and their work arrays, and
+        Kalker's table at the material's Poisson's ratio
+        (:func:`railmodel.contact.kalker.kalker_rows_nb`). The data are
+        read-only, the work arrays writable
+        (:func:`railmodel.model.contact_object.thread_params`).
     """
     if abs(table.E_star - material.contact_modulus) > 1e-6 * table.E_star:
         raise RailmodelError(
@@ -178,7 +182,7 @@ def law_params(table, material):
     ])
     grid = np.array(material.grid, dtype=np.int64)
     # work arrays of the kernel (interpolated zones, contact point, the patches' FASTSIM lanes and their
-    # kinematics): one params tuple per thread if the law is ever called in parallel
+    # kinematics), writable: a thread calling the law needs its own (the data are read-only, _read_only)
     slots = 2 * table.zones.shape[3]
     n = len(table.strips)
     work = (np.empty((2, table.zones.shape[3], len(TABLE_FIELDS))), np.empty(3),
@@ -192,10 +196,22 @@ def law_params(table, material):
     steepest = np.abs(angle) + STRIP_ANGLE
     tan_max = np.where(steepest < 0.5 * np.pi, np.tan(steepest), np.inf)  # no bound at 90 deg: never skipped
     reach = np.ascontiguousarray(np.stack([arm + radius * (STRIP_ANGLE + tan_max), tan_max], axis=-1))
-    strip_work = (np.empty(n), np.empty(n), np.empty(n), np.empty(n), trig, reach,
-                  np.empty((2 * n, N_LANE_FIELDS)), np.empty(n), np.empty(n, dtype=np.int64),
-                  np.empty((2, n + 2 * int(WINDOW / STRIP_WIDTH) + 2)))
-    return table.kernel_arrays() + (m, grid) + work + table.strip_arrays() + kernel_table(n) + strip_work
+    strip_work = (np.empty(n), np.empty(n), np.empty(n), np.empty(n))  # penetration, half-length, scale, I1
+    lane_work = (np.empty((2 * n, N_LANE_FIELDS)), np.empty(n), np.empty(n, dtype=np.int64),
+                 np.empty((2, n + 2 * int(WINDOW / STRIP_WIDTH) + 2)))
+    shift0, dshift, *table_data = table.kernel_arrays()
+    return ((shift0, dshift) + _read_only(*table_data, m, grid) + work
+            + _read_only(*table.strip_arrays(), *kernel_table(n)) + strip_work + _read_only(trig, reach) + lane_work
+            + _read_only(kalker_rows_nb(material.poisson_ratio)))
+
+
+def _read_only(*arrays):
+    """Read-only views of the law's data: shared by the threads that call the law at once
+    (:func:`railmodel.model.contact_object.thread_params`), which copy its writable work arrays."""
+    views = tuple(a.view() for a in arrays)
+    for view in views:
+        view.flags.writeable = False
+    return views
 
 
 # None of these kernels is cached on its own: they are inlined into the kernels that call them (the contact
@@ -278,7 +294,7 @@ def patch_add_nb(side, r, kin, Fx, Fy, Mz, force, moment, rec):
 
 # Not cached on its own: inlined into the kernels that call it, which are cached (railmodel.files).
 @njit(inline="always")
-def patch_force_nb(side, delta, gamma, r, k, ca, cb, v, w, speed, G, nu, mu, alpha, nx, ny,
+def patch_force_nb(side, delta, gamma, r, k, ca, cb, v, w, speed, G, nu, kalker, mu, alpha, nx, ny,
                    force, moment, rec):
     """Normal and tangential force of one Hertz patch, added to the wheelset's resultant.
 
@@ -300,6 +316,8 @@ def patch_force_nb(side, delta, gamma, r, k, ca, cb, v, w, speed, G, nu, mu, alp
         Rolling speed dividing the creepages, m/s, > 0.
     G, nu, mu, alpha : float
         Shear modulus (Pa), Poisson's ratio, friction, Hunt-Crossley factor (s/m).
+    kalker : ndarray
+        :func:`railmodel.contact.kalker.kalker_rows_nb` of ``nu``.
     nx, ny : int
         FASTSIM grid.
     force, moment : ndarray (3,)
@@ -320,7 +338,7 @@ def patch_force_nb(side, delta, gamma, r, k, ca, cb, v, w, speed, G, nu, mu, alp
     if not patch_normal_nb(side, delta, gamma, r, k, ca, cb, v, w, speed, alpha, rec, kin):
         return
     N, a, b = kin[0], kin[1], kin[2]
-    c11, c22, c23 = kalker_coefficients_nb(a / b, nu)
+    c11, c22, c23 = kalker_coefficients_nb(a / b, nu, kalker)
     Fx, Fy, Mz = fastsim_patch_nb(a, b, N, kin[3], kin[4], kin[5], G, mu, c11, c22, c23, nx, ny)
     patch_add_nb(side, r, kin, Fx, Fy, Mz, force, moment, rec)
 
@@ -380,7 +398,7 @@ def hertz_patches_nb(params, lateral, height, height0, roll, roll0, yaw, v, w, s
             if patch_normal_nb(side, delta, gamma, r, zf[TF_K], zf[TF_CA], zf[TF_CB], v, w, speed, alpha, rec,
                                kin[q]):
                 N, a, b = kin[q, 0], kin[q, 1], kin[q, 2]
-                c11, c22, c23 = kalker_coefficients_nb(a / b, nu)
+                c11, c22, c23 = kalker_coefficients_nb(a / b, nu, params[-1])
                 setup_lanes_nb(lanes, q * ny, a, b, N, kin[q, 3], kin[q, 4], kin[q, 5], G, mu, c11, c22, c23, nx, ny)
                 points[q, 0], points[q, 1], points[q, 2] = r[0], r[1], r[2]
                 which[q] = side * z.shape[1] + slot
@@ -407,7 +425,7 @@ def strip_contact_nb(params, s, lateral, height, height0, roll, roll0, yaw, v, w
     """
     (shift0, dshift, station, roll_t, height_t, zones_t, m, grid, z, r, lanes, kin, points, which,
      strips, strip_gap, near_table, far, pen, half_length, scale, i1, trig, reach, lane_data, window_max, queue,
-     box) = params
+     box, kalker) = params
     G, nu, mu, alpha, eps, width = m[1], m[2], m[3], m[4], m[7], m[8]
     E_star = G / (1.0 - nu)  # E / (2 (1 - nu^2)) with G = E / (2 (1 + nu))
     nx = grid[0]
@@ -463,7 +481,7 @@ def strip_contact_nb(params, s, lateral, height, height0, roll, roll0, yaw, v, w
                 continue
             a_e = window_max[j]
             b_e = 2.0 * width * box[0, j - lo + window] / (math.pi * a_e)
-            C11, C22, C23 = kalker_coefficients_nb(a_e / b_e, nu)
+            C11, C22, C23 = kalker_coefficients_nb(a_e / b_e, nu, kalker)
             xi = vp0 / speed
             eta = (vp1 * ca + vp2 * sg * sa) / speed
             spin = (w[1] * n1 + w[2] * n2) / speed
@@ -696,7 +714,7 @@ def evaluate_wheelset(pair, material, shift, yaw=0.0, speed=1.0, load=1e4, spin=
                 rec[PF_X], rec[PF_YC] = r[0], sg * z["y_contact"]
                 rec[PF_YW], rec[PF_YR], rec[PF_GAMMA] = z["y_wheel"], z["y_rail"], z["contact_angle"]
                 patch_force_nb(side, (approach - gap) * cg, z["contact_angle"], r, kz, caz, cbz, v, w,
-                               max(speed, material.min_speed), G, nu, mu, 0.0,
+                               max(speed, material.min_speed), G, nu, kalker_rows_nb(nu), mu, 0.0,
                                material.grid[0], material.grid[1], force, moment, rec)
                 if rec[PF_NORMAL] > 0:
                     patches.append(dict(zip(PATCH_FIELDS, rec.tolist())))

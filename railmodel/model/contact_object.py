@@ -71,7 +71,10 @@ from math import atan2, cos, sin, sqrt
 import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
-from numba import njit
+import numba
+from numba import get_thread_id, njit, prange
+from numba.core import types as nb_types
+from numba.experimental import structref
 
 from railmodel.contact.fields import INTERFACE
 from railmodel.contact.wheelset import contact_law
@@ -91,6 +94,44 @@ KINEMATICS = ("s", "lateral", "vertical", "roll", "yaw", "speed", "spin")
 EPS_POSITION = 1e-8
 EPS_ROTATION = 1e-8
 EPS_VELOCITY = 1e-6
+
+
+@structref.register
+class ThreadParamsType(nb_types.StructRef):
+    """numba type of :class:`ThreadParams`."""
+
+    def preprocess_fields(self, fields):
+        return tuple((name, nb_types.unliteral(typ)) for name, typ in fields)
+
+
+class ThreadParams(structref.StructRefProxy):
+    """A contact law's ``params``, a copy per numba thread (:func:`thread_params`): ``copies``, a tuple.
+
+    numba's parallel loops cannot take a tuple of mixed types, which a law's
+    ``params`` usually is; this reference to them they can.
+    """
+
+    def __new__(cls, copies):
+        return structref.StructRefProxy.__new__(cls, copies)
+
+
+structref.define_proxy(ThreadParams, ThreadParamsType, ["copies"])
+
+
+def thread_params(params, threads=None):
+    """``params`` of a contact law for its calls from ``threads`` threads at once (default: numba's most).
+
+    Each thread gets its own copy of every writable array (a law's work
+    arrays); read-only arrays (the law's data) are shared.
+    """
+    def copy(x):
+        if isinstance(x, np.ndarray):
+            return x.copy() if x.flags.writeable else x
+        if isinstance(x, tuple):
+            return tuple(copy(item) for item in x)
+        return x
+
+    return ThreadParams(tuple(copy(params) for _ in range(threads or numba.config.NUMBA_NUM_THREADS)))
 
 
 @njit(cache=True)
@@ -237,36 +278,55 @@ def _node_state(q, qt, ref, k, stride, pos, A, v, w, track):
     rotation_vector_matrix(ref[k, 3] + q[b + 3], ref[k, 4] + q[b + 4], ref[k, 5] + q[b + 5], A)
 
 
-@njit(cache=True)
-def all_generalized_forces(params, table, q, qt, ref, s_guess, out, patches, kin):
+def spread_order(n, threads=None):
+    """The order in which the kernels' parallel loop takes the ``n`` wheelsets (numba's threads by default).
+
+    numba gives each of its ``T`` threads a block of the loop: block ``c``
+    holds wheelsets ``c, c + T, c + 2 T, ...``, so that each thread's
+    wheelsets spread over the train (those in a switch, the costly ones,
+    lie together). The forces do not depend on the order.
+    """
+    threads = threads or numba.get_num_threads()
+    return np.concatenate([np.arange(c, n, threads) for c in range(threads)])
+
+
+@njit(cache=True, parallel=True)
+def all_generalized_forces(params, table, q, qt, ref, s_guess, out, patches, kin, order):
     """Generalized wheel-rail forces of every wheelset and track section (the object's force vector).
 
-    ``q, qt`` (b n,) the object's coordinates without reference values and
-    velocities, ``b`` = 6 per wheelset (rigid track) or 9 (the wheelset's 6
-    and its track section's 3); ``ref`` (n, 6) the wheelsets' reference
-    coordinates; ``out`` (b n,) written; ``patches`` (n, 2, n_patches,
-    N_FIELDS) and ``kin`` (n, 7) written. Returns the number of wheelsets
-    that could not be projected onto the track (0 normally).
+    ``params`` the law's :class:`ThreadParams`; ``q, qt`` (b n,) the object's
+    coordinates without reference values and velocities, ``b`` = 6 per
+    wheelset (rigid track) or 9 (the wheelset's 6 and its track section's
+    3); ``ref`` (n, 6) the wheelsets' reference coordinates; ``out`` (b n,)
+    written; ``patches`` (n, 2, n_patches, N_FIELDS) and ``kin`` (n, 7)
+    written; ``order`` the wheelsets in the order of the parallel loop
+    (:func:`spread_order`). Returns the number of wheelsets that could not be
+    projected onto the track (0 normally). The wheelsets are shared among
+    numba's threads; each writes its own outputs, so the result does not
+    depend on the number of threads.
     """
     n = ref.shape[0]
     stride = q.shape[0] // n
-    pos = np.empty(3)
-    v = np.empty(3)
-    w = np.empty(3)
-    A = np.empty((3, 3))
-    track = np.empty(6)
-    work = np.empty((4, 3, 3))
+    threads = len(params.copies)
+    pos = np.empty((threads, 3))
+    v = np.empty((threads, 3))
+    w = np.empty((threads, 3))
+    A = np.empty((threads, 3, 3))
+    track = np.empty((threads, 6))
+    work = np.empty((threads, 4, 3, 3))
     lost = 0
-    for k in range(n):
-        _node_state(q, qt, ref, k, stride, pos, A, v, w, track)
-        if not wheelset_generalized_force(params, table, k, pos, A, v, w, track, s_guess,
-                                          out[stride * k:stride * (k + 1)], patches[k], work, kin[k]):
+    for i in prange(n):
+        k = order[i]
+        t = get_thread_id()
+        _node_state(q, qt, ref, k, stride, pos[t], A[t], v[t], w[t], track[t])
+        if not wheelset_generalized_force(params.copies[t], table, k, pos[t], A[t], v[t], w[t], track[t], s_guess,
+                                          out[stride * k:stride * (k + 1)], patches[k], work[t], kin[k]):
             lost += 1
     return lost
 
 
-@njit(cache=True)
-def jacobian_blocks(params, table, q, qt, ref, s_guess, eps_pos, eps_rot, eps_vel, dq, dv, patches):
+@njit(cache=True, parallel=True)
+def jacobian_blocks(params, table, q, qt, ref, s_guess, eps_pos, eps_rot, eps_vel, dq, dv, patches, order):
     """Blocks ``d f / d q`` and ``d f / d q_t`` of every wheelset (and its track section), forward differences.
 
     Translations are perturbed by ``eps_pos`` (m), rotations as
@@ -275,9 +335,18 @@ def jacobian_blocks(params, table, q, qt, ref, s_guess, eps_pos, eps_rot, eps_ve
     displacements by ``eps_pos`` (its roll by ``eps_rot``) and its rates by
     ``eps_vel``. ``dq``, ``dv`` (n, b, b), b = 6 or 9 as in
     :func:`all_generalized_forces`, are written (row: force component,
-    column: coordinate).
+    column: coordinate). ``params`` the law's :class:`ThreadParams`; the
+    wheelsets are shared among numba's threads (:func:`all_generalized_forces`).
     """
-    n = ref.shape[0]
+    for i in prange(order.size):
+        k = order[i]
+        _wheelset_jacobian(params.copies[get_thread_id()], table, q, qt, ref, k, s_guess, eps_pos, eps_rot, eps_vel,
+                           dq, dv, patches)
+
+
+@njit(cache=True)
+def _wheelset_jacobian(params, table, q, qt, ref, k, s_guess, eps_pos, eps_rot, eps_vel, dq, dv, patches):
+    """Wheelset ``k``'s blocks of :func:`jacobian_blocks`."""
     stride = dq.shape[1]
     pos = np.empty(3)
     v = np.empty(3)
@@ -292,54 +361,53 @@ def jacobian_blocks(params, table, q, qt, ref, s_guess, eps_pos, eps_rot, eps_ve
     x = np.empty(3)
     kin = np.empty(7)
     R0 = np.empty((3, 3))
-    for k in range(n):
-        _node_state(q, qt, ref, k, stride, pos, A, v, w, track)
-        s0, lat, vert, x0, y0, th, kap, cant = project_point(table, pos[0], pos[1], pos[2], s_guess[k])
-        if s0 != s0:  # no foot point: no force, no stiffness
-            dq[k] = 0.0
-            dv[k] = 0.0
-            continue
-        s_guess[k] = s0
-        track_rotation(th, cant, R0)
-        pk = patches[k]
-        projected_force(params, k, s0, lat, vert, kap, cant, R0, A, v, w, track, f0, pk, work, kin)
-        for j in range(stride):
-            # position-level column j: a translation moves the foot point, a rotation does not
-            if j < 3:
-                for i in range(3):
-                    x[i] = pos[i]
-                x[j] += eps_pos
-                wheelset_generalized_force(params, table, k, x, A, v, w, track, s_guess, f1, pk, work, kin)
-                s_guess[k] = s0
-                h = eps_pos
-            elif j < 6:
-                _rotate_body(A, j - 3, eps_rot, Ap)
-                projected_force(params, k, s0, lat, vert, kap, cant, R0, Ap, v, w, track, f1, pk, work, kin)
-                h = eps_rot
-            else:
-                tp[:] = track
-                h = eps_pos if j < 8 else eps_rot
-                tp[j - 6] += h
-                projected_force(params, k, s0, lat, vert, kap, cant, R0, A, v, w, tp, f1, pk, work, kin)
-            for i in range(stride):
-                dq[k, i, j] = (f1[i] - f0[i]) / h
-            # velocity-level column j
-            if j < 3:
-                for i in range(3):
-                    x[i] = v[i]
-                x[j] += eps_vel
-                projected_force(params, k, s0, lat, vert, kap, cant, R0, A, x, w, track, f1, pk, work, kin)
-            elif j < 6:
-                for i in range(3):
-                    x[i] = w[i]
-                x[j - 3] += eps_vel
-                projected_force(params, k, s0, lat, vert, kap, cant, R0, A, v, x, track, f1, pk, work, kin)
-            else:
-                tp[:] = track
-                tp[j - 3] += eps_vel
-                projected_force(params, k, s0, lat, vert, kap, cant, R0, A, v, w, tp, f1, pk, work, kin)
-            for i in range(stride):
-                dv[k, i, j] = (f1[i] - f0[i]) / eps_vel
+    _node_state(q, qt, ref, k, stride, pos, A, v, w, track)
+    s0, lat, vert, x0, y0, th, kap, cant = project_point(table, pos[0], pos[1], pos[2], s_guess[k])
+    if s0 != s0:  # no foot point: no force, no stiffness
+        dq[k] = 0.0
+        dv[k] = 0.0
+        return
+    s_guess[k] = s0
+    track_rotation(th, cant, R0)
+    pk = patches[k]
+    projected_force(params, k, s0, lat, vert, kap, cant, R0, A, v, w, track, f0, pk, work, kin)
+    for j in range(stride):
+        # position-level column j: a translation moves the foot point, a rotation does not
+        if j < 3:
+            for i in range(3):
+                x[i] = pos[i]
+            x[j] += eps_pos
+            wheelset_generalized_force(params, table, k, x, A, v, w, track, s_guess, f1, pk, work, kin)
+            s_guess[k] = s0
+            h = eps_pos
+        elif j < 6:
+            _rotate_body(A, j - 3, eps_rot, Ap)
+            projected_force(params, k, s0, lat, vert, kap, cant, R0, Ap, v, w, track, f1, pk, work, kin)
+            h = eps_rot
+        else:
+            tp[:] = track
+            h = eps_pos if j < 8 else eps_rot
+            tp[j - 6] += h
+            projected_force(params, k, s0, lat, vert, kap, cant, R0, A, v, w, tp, f1, pk, work, kin)
+        for i in range(stride):
+            dq[k, i, j] = (f1[i] - f0[i]) / h
+        # velocity-level column j
+        if j < 3:
+            for i in range(3):
+                x[i] = v[i]
+            x[j] += eps_vel
+            projected_force(params, k, s0, lat, vert, kap, cant, R0, A, x, w, track, f1, pk, work, kin)
+        elif j < 6:
+            for i in range(3):
+                x[i] = w[i]
+            x[j - 3] += eps_vel
+            projected_force(params, k, s0, lat, vert, kap, cant, R0, A, v, x, track, f1, pk, work, kin)
+        else:
+            tp[:] = track
+            tp[j - 3] += eps_vel
+            projected_force(params, k, s0, lat, vert, kap, cant, R0, A, v, w, tp, f1, pk, work, kin)
+        for i in range(stride):
+            dv[k, i, j] = (f1[i] - f0[i]) / eps_vel
 
 
 @functools.lru_cache(maxsize=None)
@@ -356,9 +424,11 @@ def bound_kernels(law):
     if law is contact_law:
         return all_generalized_forces, jacobian_blocks
     namespace = dict(globals(), contact_law=law)
-    for kernel in (projected_force, wheelset_generalized_force, all_generalized_forces, jacobian_blocks):
+    for kernel in (projected_force, wheelset_generalized_force, _wheelset_jacobian, all_generalized_forces,
+                   jacobian_blocks):
         name = kernel.py_func.__name__
-        namespace[name] = njit(types.FunctionType(kernel.py_func.__code__, namespace, name))
+        namespace[name] = njit(types.FunctionType(kernel.py_func.__code__, namespace, name),
+                               parallel=kernel.targetoptions.get("parallel", False))
     return namespace["all_generalized_forces"], namespace["jacobian_blocks"]
 
 
@@ -424,6 +494,8 @@ class WheelRailContact:
         self.table = alignment.table
         self.law = law
         self.params = params
+        self._thread_params = thread_params(params)
+        self._orders = {}
         self._forces, self._jacobian = bound_kernels(law)
         self.ref = np.ascontiguousarray(
             [mbs.GetNodeParameter(n, "referenceCoordinates") for n in self.wheelset_nodes], dtype=float)
@@ -473,8 +545,8 @@ class WheelRailContact:
         self.force_calls += 1
         # Exudyn passes lists; fromiter converts them 4x faster than asarray
         state = np.fromiter(q, float, self._ndof), np.fromiter(q_t, float, self._ndof)
-        self.lost = self._forces(self.params, self.table, *state, self.ref, self.s_guess,
-                                 self._force, self._scratch, self._kin_scratch)
+        self.lost = self._forces(self._thread_params, self.table, *state, self.ref, self.s_guess,
+                                 self._force, self._scratch, self._kin_scratch, self._order())
         self._last_state = state
         return self._force
 
@@ -498,8 +570,9 @@ class WheelRailContact:
         coordinates; the arrays are reused by the next call.
         """
         self.jacobian_calls += 1
-        self._jacobian(self.params, self.table, q, q_t, self.ref, self.s_guess,
-                       EPS_POSITION, EPS_ROTATION, EPS_VELOCITY, self._dq, self._dv, self._jacobian_scratch)
+        self._jacobian(self._thread_params, self.table, q, q_t, self.ref, self.s_guess,
+                       EPS_POSITION, EPS_ROTATION, EPS_VELOCITY, self._dq, self._dv, self._jacobian_scratch,
+                       self._order())
         return self._dq, self._dv
 
     # -- outputs ------------------------------------------------------------------------------
@@ -512,9 +585,17 @@ class WheelRailContact:
         """
         out = np.zeros(self._ndof)
         s = self.s_guess.copy()
-        self.lost = self._forces(self.params, self.table, np.ascontiguousarray(q, dtype=float),
-                                 np.ascontiguousarray(q_t, dtype=float), self.ref, s, out, self.patches, self._kin)
+        self.lost = self._forces(self._thread_params, self.table, np.ascontiguousarray(q, dtype=float),
+                                 np.ascontiguousarray(q_t, dtype=float), self.ref, s, out, self.patches, self._kin,
+                                 self._order())
         return out
+
+    def _order(self):
+        """:func:`spread_order` for numba's present number of threads (which a program may change)."""
+        threads = numba.get_num_threads()
+        if threads not in self._orders:
+            self._orders[threads] = spread_order(self.n, threads)
+        return self._orders[threads]
 
     def coordinate_indices(self, mbs):
         """Indices of the object's coordinates in the system's ODE2 vector (after ``mbs.Assemble()``).
