@@ -122,7 +122,10 @@ def thread_params(params, threads=None):
     """``params`` of a contact law for its calls from ``threads`` threads at once (default: numba's most).
 
     Each thread gets its own copy of every writable array (a law's work
-    arrays); read-only arrays (the law's data) are shared.
+    arrays); read-only arrays (the law's data) are shared. numba's most is
+    the larger of its configured and its running thread count: where
+    ``NUMBA_NUM_THREADS`` is set after numba started (a Dask worker's
+    environment), the two differ.
     """
     def copy(x):
         if isinstance(x, np.ndarray):
@@ -131,7 +134,8 @@ def thread_params(params, threads=None):
             return tuple(copy(item) for item in x)
         return x
 
-    return ThreadParams(tuple(copy(params) for _ in range(threads or numba.config.NUMBA_NUM_THREADS)))
+    threads = threads or max(numba.config.NUMBA_NUM_THREADS, numba.get_num_threads())
+    return ThreadParams(tuple(copy(params) for _ in range(threads)))
 
 
 @njit(cache=True)
@@ -494,7 +498,8 @@ class WheelRailContact:
         self.table = alignment.table
         self.law = law
         self.params = params
-        self._thread_params = thread_params(params)
+        self._thread_count = max(numba.config.NUMBA_NUM_THREADS, numba.get_num_threads())
+        self._thread_params = thread_params(params, self._thread_count)
         self._orders = {}
         self._forces, self._jacobian = bound_kernels(law)
         self.ref = np.ascontiguousarray(
@@ -591,9 +596,14 @@ class WheelRailContact:
         return out
 
     def _order(self):
-        """:func:`spread_order` for numba's present number of threads (which a program may change)."""
+        """:func:`spread_order` for numba's present number of threads (which a program may change); a copy of
+        the law's params for each of them (a thread's index indexes the copies: one too few would write
+        past them)."""
         threads = numba.get_num_threads()
         if threads not in self._orders:
+            if threads > self._thread_count:
+                self._thread_count = threads
+                self._thread_params = thread_params(self.params, threads)
             self._orders[threads] = spread_order(self.n, threads)
         return self._orders[threads]
 

@@ -19,10 +19,12 @@ def _local_cluster(workers):
     from distributed import LocalCluster
 
     # the workers share the cores: each gets its share as numba threads (the contact kernels' parallel loop
-    # over the wheelsets), not all of them
+    # over the wheelsets), not all of them. A worker sees its environment after numba started (which reads
+    # NUMBA_NUM_THREADS once, and refuses a change later), so each run sets the threads from RAILMODEL_THREADS
+    # (railmodel.sweep.runs.execute)
     threads = max(1, (os.cpu_count() or 1) // workers)
     return LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                        silence_logs=logging.ERROR, env={"NUMBA_NUM_THREADS": str(threads)})
+                        silence_logs=logging.ERROR, env={"RAILMODEL_THREADS": str(threads)})
 
 
 def run_sweep(specs, out_dir, workers=None, scheduler=None, run_fn=None, retry_failed=False, progress=True):

@@ -1,6 +1,7 @@
 """One run of a sweep: its scenario, the dynamic run and its record."""
 
 import functools
+import os
 import traceback
 from dataclasses import asdict
 from datetime import datetime, timezone
@@ -122,11 +123,21 @@ def run_status(summary):
     return "diverged" if cause == "solver failure" else "derailed"
 
 
+def _worker_threads():
+    """numba's threads as ``RAILMODEL_THREADS`` asks (a local cluster's workers, railmodel.sweep.executor)."""
+    import numba
+
+    asked = int(os.environ.get("RAILMODEL_THREADS", "0") or 0)
+    if asked > 0:
+        numba.set_num_threads(min(asked, numba.get_num_threads()))
+
+
 def execute(spec, runs_dir, run_fn=None):
     """Run one spec on a worker: the run's record (spec, status, summary or error). Never raises on a run error."""
     import time
 
     run_fn = run_fn or run_one
+    _worker_threads()
     t0 = time.perf_counter()
     try:
         summary = run_fn(spec.scenario, spec.speed_kmh, spec.braking, spec.coupler, spec.duration, str(runs_dir),
