@@ -168,10 +168,10 @@ def contact_benchmark(wheelsets=TRAIN_WHEELSETS, repeats=31, inner=200, material
                         max(5, repeats // 4), max(1, inner // 50))
     in_contact = patches[..., 0] > 0
     strip_params = law_params(table, dataclasses.replace(material, normal_contact="kik_piotrowski"))
-    strip_patches = np.zeros_like(patches)
+    strip_force, strip_moment, strip_patches = np.zeros_like(force), np.zeros_like(moment), np.zeros_like(patches)
 
-    def strips():
-        train_contact_nb(strip_params, s, lat, vert, A, v, w, force, moment, strip_patches)
+    def strips():  # its own outputs: the compiled Hertz law's are compared with numpy's below
+        train_contact_nb(strip_params, s, lat, vert, A, v, w, strip_force, strip_moment, strip_patches)
 
     strips()
     t_kp = _median_time(strips, repeats, max(1, inner // 4))
