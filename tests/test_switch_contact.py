@@ -33,7 +33,7 @@ def runs():
 
 
 def test_strip_contact_does_not_chatter_in_the_worn_switch(runs):
-    """Every wheel within 0.1 s (measured: 0.012 s at most, 0.056 s over the 16 wheels)."""
+    """Every wheel within 0.1 s (measured: 0.010 s at most, 0.054 s over the 16 wheels)."""
     summary = runs["kik_piotrowski"]
     assert not summary["derailed"]
     assert summary["max_chatter_s"] <= CHATTER_LIMIT

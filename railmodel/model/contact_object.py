@@ -26,6 +26,13 @@ increments), as one sparse matrix. See docs/performance.md (the probe measuremen
 coupling is the fast one (about 2x the linear-spring floor with
 generalized-alpha).
 
+The wheelsets are shared among numba's threads (``NUMBA_NUM_THREADS``,
+``numba.set_num_threads``): each thread has its own copy of the law's work
+arrays (:func:`thread_params`) and each wheelset is computed by one thread
+alone, so the forces are the same bit for bit whatever the number of
+threads. A sweep's workers take a share of the cores each
+(:mod:`railmodel.sweep.executor`).
+
 The per-wheel/per-patch outputs (normal and creep forces, Y, Q, contact
 positions, creepages, ...) are *not* stored during Newton iterations: the
 simulation runner calls :meth:`WheelRailContact.record` at output times only,
