@@ -227,9 +227,13 @@ def fastsim_nb(a, b, N, xi, eta, phi, G, nu, mu, nx, ny, Fx, Fy, Mz):
     """
     n = a.size
     work = np.empty((9, n * ny))
+    rows_nu = np.nan
+    rows = np.empty((0, 0, 0))
     for i in range(n):
         if N[i] > 0.0 and a[i] > 0.0 and b[i] > 0.0:
-            c11, c22, c23 = kalker_coefficients_nb(a[i] / b[i], nu[i], kalker_rows_nb(nu[i]))
+            if nu[i] != rows_nu:  # Kalker's table at each patch's Poisson's ratio, once per value in a row
+                rows_nu, rows = nu[i], kalker_rows_nb(nu[i])
+            c11, c22, c23 = kalker_coefficients_nb(a[i] / b[i], nu[i], rows)
         else:
             c11, c22, c23 = 1.0, 1.0, 1.0
         setup_lanes_nb(work, i * ny, a[i], b[i], N[i], xi[i], eta[i], phi[i], G[i], mu[i],

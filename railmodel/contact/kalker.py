@@ -182,8 +182,12 @@ def kalker_coefficients_nb(a_over_b, nu, rows):
 
 @njit(cache=True)
 def _kalker_array(ab, nu, c11, c22, c23):
+    rows_nu = np.nan
+    rows = np.empty((0, 0, 0))
     for i in range(ab.size):
-        c11[i], c22[i], c23[i] = kalker_coefficients_nb(ab[i], nu[i], kalker_rows_nb(nu[i]))
+        if nu[i] != rows_nu:  # the table at each Poisson's ratio, once per value in a row
+            rows_nu, rows = nu[i], kalker_rows_nb(nu[i])
+        c11[i], c22[i], c23[i] = kalker_coefficients_nb(ab[i], nu[i], rows)
 
 
 def kalker_coefficients(a_over_b, nu):

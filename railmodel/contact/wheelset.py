@@ -691,6 +691,7 @@ def evaluate_wheelset(pair, material, shift, yaw=0.0, speed=1.0, load=1e4, spin=
     v = np.array([speed, lateral_speed, 0.0])
     w = omega * Amat[:, 1]
     G, nu, mu = material.shear_modulus, material.poisson_ratio, material.friction
+    kalker = kalker_rows_nb(nu)
     out = dict(roll=roll, height=height)
     for side, key in enumerate(("left", "right")):
         zones = geo[key]
@@ -714,7 +715,7 @@ def evaluate_wheelset(pair, material, shift, yaw=0.0, speed=1.0, load=1e4, spin=
                 rec[PF_X], rec[PF_YC] = r[0], sg * z["y_contact"]
                 rec[PF_YW], rec[PF_YR], rec[PF_GAMMA] = z["y_wheel"], z["y_rail"], z["contact_angle"]
                 patch_force_nb(side, (approach - gap) * cg, z["contact_angle"], r, kz, caz, cbz, v, w,
-                               max(speed, material.min_speed), G, nu, kalker_rows_nb(nu), mu, 0.0,
+                               max(speed, material.min_speed), G, nu, kalker, mu, 0.0,
                                material.grid[0], material.grid[1], force, moment, rec)
                 if rec[PF_NORMAL] > 0:
                     patches.append(dict(zip(PATCH_FIELDS, rec.tolist())))
