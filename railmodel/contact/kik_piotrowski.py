@@ -243,6 +243,13 @@ def strip_pressure_nb(penetration, long_radius, lo, hi, width, eps, E_star, near
     return count
 
 
+def pressure_work(strips, width):
+    """The work arrays ``window_max, queue, box`` of :func:`strip_pressure_nb` for a wheel of ``strips``
+    strips ``width`` wide (m)."""
+    window = int(WINDOW / width)
+    return np.empty(strips), np.empty(strips, dtype=np.int64), np.empty((2, strips + 2 * window + 2))
+
+
 def kik_piotrowski_patch(penetration, long_radius, width, E_star, eps=VIRTUAL_PENETRATION):
     """Normal force and patch of a wheel's strips (array interface of :func:`strip_pressure_nb`).
 
@@ -270,10 +277,9 @@ def kik_piotrowski_patch(penetration, long_radius, width, E_star, eps=VIRTUAL_PE
     R = np.ascontiguousarray(np.broadcast_to(np.asarray(long_radius, float), d.shape))
     if d.ndim != 1 or d.max() <= 0:
         raise ValueError("kik_piotrowski_patch: need a 1-D penetration profile with some overlap")
-    half_length, scale, i1, window_max = np.zeros(d.size), np.zeros(d.size), np.zeros(d.size), np.zeros(d.size)
+    half_length, scale, i1 = np.zeros(d.size), np.zeros(d.size), np.zeros(d.size)
     count = strip_pressure_nb(d, R, 0, d.size, float(width), float(eps), float(E_star), *kernel_table(d.size),
-                              half_length, scale, i1, window_max, np.zeros(d.size, dtype=np.int64),
-                              np.zeros((2, d.size + 2 * int(WINDOW / width) + 2)))
+                              half_length, scale, i1, *pressure_work(d.size, width))
     return dict(normal_force=float(np.sum(scale * 0.5 * np.pi * half_length**2 * width)),
                 x_max=float(half_length.max()), half_width=0.5 * count * width,
                 area=float(np.sum(2 * half_length * width)), half_length=half_length, scale=scale)

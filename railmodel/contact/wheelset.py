@@ -76,7 +76,7 @@ from railmodel.contact.geometry import STRIP_FIELDS, STRIP_WIDTH, place_pair, wh
 from railmodel.contact.hertz import contact_modulus, hertz_constants
 from railmodel.contact.kalker import kalker_coefficients_nb, kalker_rows_nb
 from railmodel.contact.kik_piotrowski import (
-    VIRTUAL_PENETRATION, WINDOW, box_sums_nb, kernel_table, sliding_max_nb, strip_pressure_nb,
+    VIRTUAL_PENETRATION, WINDOW, box_sums_nb, kernel_table, pressure_work, sliding_max_nb, strip_pressure_nb,
 )
 from railmodel.contact.tables import FIELD as TF
 from railmodel.contact.tables import TABLE_FIELDS, table_point_nb, table_weights_nb
@@ -197,8 +197,7 @@ def law_params(table, material):
     tan_max = np.where(steepest < 0.5 * np.pi, np.tan(steepest), np.inf)  # no bound at 90 deg: never skipped
     reach = np.ascontiguousarray(np.stack([arm + radius * (STRIP_ANGLE + tan_max), tan_max], axis=-1))
     strip_work = (np.empty(n), np.empty(n), np.empty(n), np.empty(n))  # penetration, half-length, scale, I1
-    lane_work = (np.empty((2 * n, N_LANE_FIELDS)), np.empty(n), np.empty(n, dtype=np.int64),
-                 np.empty((2, n + 2 * int(WINDOW / STRIP_WIDTH) + 2)))
+    lane_work = (np.empty((2 * n, N_LANE_FIELDS)),) + pressure_work(n, STRIP_WIDTH)
     shift0, dshift, *table_data = table.kernel_arrays()
     return ((shift0, dshift) + _read_only(*table_data, m, grid) + work
             + _read_only(*table.strip_arrays(), *kernel_table(n)) + strip_work + _read_only(trig, reach) + lane_work

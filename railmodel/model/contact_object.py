@@ -141,8 +141,12 @@ def thread_params(params, threads=None):
             return tuple(copy(item) for item in x)
         return x
 
-    threads = threads or max(numba.config.NUMBA_NUM_THREADS, numba.get_num_threads())
-    return ThreadParams(tuple(copy(params) for _ in range(threads)))
+    return ThreadParams(tuple(copy(params) for _ in range(threads or most_threads())))
+
+
+def most_threads():
+    """The larger of numba's configured and running thread counts (:func:`thread_params`)."""
+    return max(numba.config.NUMBA_NUM_THREADS, numba.get_num_threads())
 
 
 @njit(cache=True)
@@ -505,7 +509,7 @@ class WheelRailContact:
         self.table = alignment.table
         self.law = law
         self.params = params
-        self._thread_count = max(numba.config.NUMBA_NUM_THREADS, numba.get_num_threads())
+        self._thread_count = most_threads()
         self._thread_params = thread_params(params, self._thread_count)
         self._orders = {}
         self._forces, self._jacobian = bound_kernels(law)
