@@ -54,7 +54,7 @@ import functools
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, uint64
 from scipy.integrate import quad
 
 #: eps, the virtual penetration as a share of the penetration: Piotrowski & Kik 2008 [2] (0.5 is exact
@@ -217,17 +217,18 @@ def strip_pressure_nb(penetration, long_radius, lo, hi, width, eps, E_star, near
         u = kappa / _KAPPA_STEP
         k = min(int(u), near_table.shape[0] - 2)
         t = u - k
-        row0, row1 = near_table[k], near_table[k + 1]
+        row0, row1, far0, far1 = near_table[k], near_table[k + 1], far[0], far[1]
         i1[i] += x2 * ((1.0 - t) * row0[0] + t * row1[0])
+        # unsigned indices: numba then leaves out its negative-index wraparound, and the loops vectorise
         for m in range(1, min(hi - i, reach + 1)):
-            i1[i + m] += x2 * ((1.0 - t) * row0[m] + t * row1[m])
+            i1[uint64(i + m)] += x2 * ((1.0 - t) * row0[uint64(m)] + t * row1[uint64(m)])
         for m in range(1, min(i - lo, reach) + 1):
-            i1[i - m] += x2 * ((1.0 - t) * row0[m] + t * row1[m])
+            i1[uint64(i - m)] += x2 * ((1.0 - t) * row0[uint64(m)] + t * row1[uint64(m)])
         x2w = x2 / (width * width)
         for m in range(reach + 1, hi - i):
-            i1[i + m] += x2 * (far[0, m] + x2w * far[1, m])
+            i1[uint64(i + m)] += x2 * (far0[uint64(m)] + x2w * far1[uint64(m)])
         for m in range(reach + 1, i - lo + 1):
-            i1[i - m] += x2 * (far[0, m] + x2w * far[1, m])
+            i1[uint64(i - m)] += x2 * (far0[uint64(m)] + x2w * far1[uint64(m)])
     # sum_o K_jo v_o = sum_{p = 0}^{W} sum_{q = 0}^{W} v_{j + p - q}: two running box sums of W + 1 strips
     for o in range(lo, hi):
         s_o = half_length[o] * half_length[o]
