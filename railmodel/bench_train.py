@@ -11,7 +11,7 @@ the same braking effort:
 - *floor*: wheel-rail contact replaced by 64 linear spring-dampers
   (``build_train(..., wheel_rail="springs")``, Exudyn's built-in connectors,
   no user function, no outputs): the cost of the rest of the model. With
-  the scenario's ``track_model: co_running`` the floor carries the same
+  the scenario's co-running ``track_model`` the floor carries the same
   track sections (:mod:`railmodel.model.track_section`) on their ground
   springs, not coupled to the wheelsets (the coupling is the contact
   model's cost).
@@ -63,9 +63,10 @@ def floor_run(setup, duration, effort_start_time=None):
     mbs = system.AddSystem()
     model = build_train(mbs, setup.train, setup.track.alignment, s_front=sim.start_position, speed=sc.speed,
                         wheel_rail="springs")
-    if sim.track_model == "co_running":  # the same track sections, on their ground springs only
+    support = setup.track.config.support_for(sim.track_model)
+    if support is not None:  # the same track sections, on their own springs only
         add_track_sections(mbs, [setup.train.vehicles[v].mass * GRAVITY / 4.0 for v in model.wheelset_index[:, 0]],
-                           setup.track.config.support)
+                           support)
     mbs.Assemble()
     state = {"steps": 0}
     if effort_start_time is not None:

@@ -24,7 +24,9 @@ A derailment or a divergence ends the run as a result, not as an error:
 
 With ``simulation.track_model: co_running`` every wheelset runs on a
 co-running track section (:mod:`railmodel.model.track_section`, the track
-file's ``support``) that gives way laterally, vertically and in roll.
+file's ``support``) that gives way laterally, vertically and in roll; with
+``co_running_two_layer`` on its rails over a sleeper section (the file's
+``two_layer_support``).
 
 Outputs are an :class:`xarray.Dataset` with dimensions ``time`` x ``wheel``
 (64), ``patch`` (2: tread, flange slot), ``wheelset`` (32), ``bogie`` (16),
@@ -211,7 +213,7 @@ def simulate(setup, duration=None, progress=False, jacobian=True, curving=True):
             raise SimulationError(f"{setup.file}: simulation.effort_start.vehicle = {trigger}: the position "
                                   f"trigger needs a vehicle in full (vehicles {first} to {end - 1} are)")
     run = assemble_run(setup.train, alignment, cs, sim.start_position, sc.speed, jacobian=jacobian,
-                       track_support=setup.track.config.support if sim.track_model == "co_running" else None,
+                       track_support=setup.track.config.support_for(sim.track_model),
                        detailed_vehicles=sim.detailed_vehicles, first_detailed=sim.first_detailed_vehicle)
     mbs, model, contact, sections = run.mbs, run.model, run.contact, run.sections
 

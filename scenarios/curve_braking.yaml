@@ -36,7 +36,7 @@ simulation:                    # dynamic run (railmodel simulate)
                                # (docs/performance.md)
   normal_contact: hertz        # hertz | kik_piotrowski: one Hertz ellipse per zone (plain rails; the
                                # turnout scenarios take kik_piotrowski for the worn switch, docs/contact_mechanics.md)
-  track_model: rigid           # rigid | co_running (the track file's support under each wheelset, docs/track_data.md)
+  track_model: rigid           # rigid | co_running | co_running_two_layer (docs/track_data.md)
   y_q_window: 0.05             # s, Y/Q peaks shorter than 50 ms are ignored (docs/method.md section 7)
   derailment:
     lateral_margin: 0.01       # m beyond the flangeway clearance (first flange contact, about 6 mm for

@@ -37,7 +37,7 @@ simulation:
   contact_damping: 10.0        # s/m, Hunt-Crossley factor, as the other scenarios (docs/validation.md)
   normal_contact: hertz        # hertz | kik_piotrowski: one Hertz ellipse per zone (plain rails; the
                                # turnout scenarios take kik_piotrowski for the worn switch, docs/contact_mechanics.md)
-  track_model: rigid           # rigid | co_running
+  track_model: rigid           # rigid | co_running | co_running_two_layer
   y_q_window: 0.05             # s, Y/Q peaks shorter than 50 ms are ignored (docs/method.md section 7)
   derailment:
     lateral_margin: 0.01       # m beyond the flangeway clearance, as the other scenarios

@@ -35,7 +35,7 @@ simulation:                    # dynamic run (railmodel simulate)
   normal_contact: kik_piotrowski  # hertz | kik_piotrowski: strip-wise non-Hertzian patches for the worn
                                # switch's conformal contact; one Hertz ellipse per zone chattered there
                                # (docs/validation.md, "The switch contact model")
-  track_model: rigid           # rigid | co_running (the track file's support under each wheelset, docs/track_data.md)
+  track_model: rigid           # rigid | co_running | co_running_two_layer (docs/track_data.md)
   y_q_window: 0.05             # s, Y/Q peaks shorter than 50 ms are ignored (docs/method.md section 7)
   derailment:
     lateral_margin: 0.01       # m beyond the flangeway clearance (first flange contact, about 6 mm for

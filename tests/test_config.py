@@ -97,8 +97,14 @@ def test_tracks_are_built():
         ("tracks/turnout_1_9.yaml", lambda d: d["support"].__setitem__("ballast_depth", 0.3),
          "support.ballast_depth", "unknown key"),
         ("tracks/turnout_1_9.yaml", lambda d: d["support"].pop("roll_inertia"), "support.roll_inertia", "missing key"),
+        ("tracks/turnout_1_9.yaml", lambda d: d["two_layer_support"]["rail"].pop("roll_inertia"),
+         "two_layer_support.rail.roll_inertia", "missing key"),
+        ("tracks/turnout_1_9.yaml", lambda d: d["two_layer_support"]["sleeper"].__setitem__("vertical_mass", 0.0),
+         "two_layer_support.sleeper.vertical_mass", "greater than 0"),
+        ("tracks/turnout_1_9.yaml", lambda d: d["two_layer_support"].__setitem__("subgrade", {}),
+         "two_layer_support.subgrade", "unknown key"),
         ("turnout_braking.yaml", lambda d: d["simulation"].__setitem__("track_model", "elastic"),
-         "simulation.track_model", "'rigid' or 'co_running'"),
+         "simulation.track_model", "'rigid', 'co_running' or 'co_running_two_layer'"),
     ],
 )
 def test_bad_input_names_file_key_and_expectation(scenario_tree, file, change, key, expected):
@@ -111,15 +117,16 @@ def test_bad_input_names_file_key_and_expectation(scenario_tree, file, change, k
     assert expected in str(err.value)
 
 
-def test_co_running_track_needs_support(scenario_tree):
-    """simulation.track_model: co_running on a track file without a support block: the scenario's key is named."""
-    edit(scenario_tree / "tracks/turnout_1_9.yaml", lambda d: d.pop("support"))
-    edit(scenario_tree / "turnout_braking.yaml", lambda d: d["simulation"].__setitem__("track_model", "co_running"))
-    with pytest.raises(ConfigError, match=r"turnout_braking.yaml: simulation.track_model: 'co_running' needs a "
-                                          r"'support' block in the track file"):
+@pytest.mark.parametrize("model, block", [("co_running", "support"), ("co_running_two_layer", "two_layer_support")])
+def test_co_running_track_needs_support(scenario_tree, model, block):
+    """A co-running simulation.track_model on a track file without its support block: the scenario's key is named."""
+    edit(scenario_tree / "tracks/turnout_1_9.yaml", lambda d: d.pop(block))
+    edit(scenario_tree / "turnout_braking.yaml", lambda d: d["simulation"].__setitem__("track_model", model))
+    with pytest.raises(ConfigError, match=rf"turnout_braking.yaml: simulation.track_model: '{model}' needs a "
+                                          rf"'{block}' block in the track file"):
         load_scenario(scenario_tree / "turnout_braking.yaml")
     edit(scenario_tree / "turnout_braking.yaml", lambda d: d["simulation"].__setitem__("track_model", "rigid"))
-    assert load_scenario(scenario_tree / "turnout_braking.yaml").track.config.support is None
+    assert getattr(load_scenario(scenario_tree / "turnout_braking.yaml").track.config, block) is None
 
 
 def test_arc_segment_needs_radius(scenario_tree):

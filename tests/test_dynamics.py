@@ -349,11 +349,12 @@ def test_newton_jacobian_reuse_leaves_the_run_unchanged(wagon_setup, contact):
     assert y_q[0] == pytest.approx(y_q[1], rel=5e-3)
 
 
-def test_newton_jacobian_with_track_sections(wagon_setup, contact):
+@pytest.mark.parametrize("track_model", ["co_running", "co_running_two_layer"])
+def test_newton_jacobian_with_track_sections(wagon_setup, contact, track_model):
     """With co-running track sections the Newton matrix is still Exudyn's, and the sections' blocks are derivatives.
 
     The wagon of the flange-contact check on the curve track file's
-    support. References: (1) Exudyn's ``ComputeNewtonJacobian`` at the same
+    support in one layer and in two. References: (1) Exudyn's ``ComputeNewtonJacobian`` at the same
     state (tolerance 1e-12 of the largest entry, as without sections): the
     sections' own mass, stiffness and damping (assembled by Exudyn) and the
     9 x 9 contact blocks add up once; (2) central differences of the contact
@@ -367,7 +368,7 @@ def test_newton_jacobian_with_track_sections(wagon_setup, contact):
     a grid point a forward and a central difference differ by the kink (2 %
     there, 4e-5 here).
     """
-    support = wagon_setup.track.config.support
+    support = wagon_setup.track.config.support_for(track_model)
     mbs, _, wr = wagon_system(wagon_setup, contact, s_front=100.0, wheelset_shift=FLANGE_SHIFT + 3e-5,
                               track_support=support)
     assert wr.block == 9
@@ -400,31 +401,37 @@ def test_newton_jacobian_with_track_sections(wagon_setup, contact):
         np.testing.assert_allclose(f[k, 6:8], -in_track[1:], rtol=1e-9, atol=1e-9 * np.abs(in_track).max())
 
 
-def test_track_sections_carry_the_wagon_in_steady_curving(wagon_setup, contact):
+@pytest.mark.parametrize("track_model", ["co_running", "co_running_two_layer"])
+def test_track_sections_carry_the_wagon_in_steady_curving(wagon_setup, contact, track_model):
     """A wagon coasting in the R 260 m arc on co-running track sections: each section in its quasi-static equilibrium.
 
     References (Newton's second law for a section at rest on its springs,
     the section masses' accelerations and damping forces averaging out over
     the window t = 3-5 s): vertical deflection ``z = -(Q_left + Q_right) /
-    k_z`` and lateral ``y = SigmaY / k_y`` of each section (SigmaY the
-    wheelset's track-shift force on it), tolerance 2 % of the figure; the
+    k_z`` and lateral ``y = SigmaY / k_y`` of each section the wheels run on
+    (SigmaY the wheelset's track-shift force on it; with two layers ``k``
+    the pads' and the ballast's in series), tolerance 2 % of the figure; the
     static deflection under the 80 t wagon's axle load, 196 kN / 184 MN/m =
-    1.07 mm, within 5 % (load transfer in the curve); the mean track-shift
-    force per wheelset m V^2 / (4 R) = 9.15 kN at the window's speed, 5 %
-    (the same reference as on a rigid track).
+    1.07 mm (both track files' static stiffness), within 5 % (load transfer
+    in the curve); the mean track-shift force per wheelset m V^2 / (4 R) =
+    9.15 kN at the window's speed, 5 % (the same reference as on a rigid
+    track).
     """
-    support = wagon_setup.track.config.support
+    support = wagon_setup.track.config.support_for(track_model)
+    layers = [support.rail, support.sleeper] if track_model == "co_running_two_layer" else [support]
+    k_z = 1.0 / sum(1.0 / layer.vertical_stiffness for layer in layers)
+    k_y = 1.0 / sum(1.0 / layer.lateral_stiffness for layer in layers)
     ds, derailment = run_wagon(wagon_setup, contact, s_front=400.0, duration=5.0, output_rate=100.0,
                                track_support=support)
     assert derailment is None
     window = ds["time"].values >= 3.0 - 1e-9
     Q = ds["Q"].values[window].reshape(window.sum(), 4, 2).sum(axis=2).mean(axis=0)
     z = ds["track_vertical"].values[window].mean(axis=0)
-    np.testing.assert_allclose(-z * support.vertical_stiffness, Q, rtol=0.02)
+    np.testing.assert_allclose(-z * k_z, Q, rtol=0.02)
     H = ds["wheelset_H"].values[window].mean(axis=0)
     y = ds["track_lateral"].values[window].mean(axis=0)
-    np.testing.assert_allclose(y * support.lateral_stiffness, H, rtol=0.02, atol=0.02 * np.abs(H).max())
+    np.testing.assert_allclose(y * k_y, H, rtol=0.02, atol=0.02 * np.abs(H).max())
     wagon = wagon_setup.train.vehicles[0]
-    assert -z.mean() == pytest.approx(wagon.mass * GRAVITY / 4 / support.vertical_stiffness, rel=0.05)
+    assert -z.mean() == pytest.approx(wagon.mass * GRAVITY / 4 / 1.832e8, rel=0.05)
     speed = ds["wheelset_speed"].values[window].mean()
     assert H.mean() == pytest.approx(wagon.mass * speed ** 2 / (4 * 260.0), rel=0.05)

@@ -388,7 +388,8 @@ def load_scenario(path, wagons=None, locomotive=None, radius=None, crossing_rati
     _check_detailed_vehicles(path, scenario.simulation, train)
     track = load_track(_existing(path, "track", scenario.track), radius, crossing_ratio)
     _check_curve_radius(path, train, track)
-    if scenario.simulation.track_model == "co_running" and track.config.support is None:
-        raise ConfigError(path, "simulation.track_model", f"'co_running' needs a 'support' block in the track "
-                                                          f"file {track.file} (the co-running track section)")
+    model = scenario.simulation.track_model
+    if model in schema.SUPPORT_KEYS and track.config.support_for(model) is None:
+        raise ConfigError(path, "simulation.track_model", f"'{model}' needs a '{schema.SUPPORT_KEYS[model]}' block "
+                                                          f"in the track file {track.file} (the co-running track section)")
     return ScenarioSetup(scenario, train, track, path)

@@ -371,6 +371,19 @@ class TrackSupport(Strict):
     roll_damping: NonNegative  # N m s/rad
 
 
+class TwoLayerSupport(Strict):
+    """The co-running track section in two layers: the rails on their pads over the sleepers in the ballast.
+
+    Each layer is a rigid section as :class:`TrackSupport` has it; the
+    rail layer's springs and dampers are the pads and fastenings, to the
+    sleeper layer, the sleeper layer's the ballast, to ground
+    (railmodel.model.track_section).
+    """
+
+    rail: TrackSupport
+    sleeper: TrackSupport
+
+
 class Track(Strict):
     name: str
     gauge: Positive  # m, measured 14 mm below top of rail
@@ -379,12 +392,22 @@ class Track(Strict):
     alignment: Optional[list[Segment]] = None
     turnout: Optional[Turnout] = None
     support: Optional[TrackSupport] = None  # needed by simulation.track_model: co_running
+    two_layer_support: Optional[TwoLayerSupport] = None  # needed by simulation.track_model: co_running_two_layer
 
     @model_validator(mode="after")
     def _one_layout(self):
         if (self.alignment is None) == (self.turnout is None):
             raise ValueError("give exactly one of 'alignment' (list of segments) or 'turnout'")
         return self
+
+    def support_for(self, track_model):
+        """The support block that ``simulation.track_model`` uses (None for a rigid track or when the file has none)."""
+        key = SUPPORT_KEYS.get(track_model)
+        return None if key is None else getattr(self, key)
+
+
+#: the track file's block that each co-running simulation.track_model needs
+SUPPORT_KEYS = {"co_running": "support", "co_running_two_layer": "two_layer_support"}
 
 
 # --- scenario -----------------------------------------------------------------------
@@ -454,7 +477,8 @@ class Simulation(Strict):
     # contact table, or Kik-Piotrowski's strip-wise patches for conformal contact (docs/method.md section 3).
     # Optional: without it, hertz.
     normal_contact: Literal["hertz", "kik_piotrowski"] = "hertz"
-    track_model: Literal["rigid", "co_running"]  # co_running: the track file's support under each wheelset
+    # co_running: the track file's support under each wheelset; co_running_two_layer: its two_layer_support
+    track_model: Literal["rigid", "co_running", "co_running_two_layer"]
     y_q_window: NonNegative  # s, minimum duration of a counted Y/Q peak (the 50 ms rule)
     derailment: DerailmentLimits
     # vehicles modelled in full (42 DOF each), from first_detailed_vehicle on (0 = the first vehicle); the

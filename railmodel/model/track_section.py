@@ -12,7 +12,13 @@ coordinates are displacements in the canted track frame at the wheelset:
   lifting the left rail),
 
 with a diagonal mass, stiffness and damping to ground (the track file's
-``support``). The wheel-rail contact object
+``support``). In two layers (``two_layer_support``) the section is the
+rails alone, on their pads and fastenings over a sleeper section that
+carries the sleepers and ballast on the ballast's springs to ground, both
+with the same three coordinates: the wheel then rings against the rail's
+tens of kilograms on the pad's damping, as in service, and not against the
+whole track's half tonne on the contact's damping alone
+(docs/track_data.md). The wheel-rail contact object
 (:class:`railmodel.model.contact_object.WheelRailContact`) evaluates the
 contact relative to the section and applies the reaction to it. Sections
 are independent of each other: wheelsets 2.5 m apart interact little
@@ -30,11 +36,12 @@ References
    Dynamics 44 sup1 (2006) 921-931.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import exudyn as exu
 import exudyn.itemInterface as eii
 import numpy as np
+from scipy.linalg import block_diag
 
 #: coordinates of a track section, in order
 SECTION_COORDINATES = ("lateral", "vertical", "roll")
@@ -42,55 +49,70 @@ SECTION_COORDINATES = ("lateral", "vertical", "roll")
 
 @dataclass(frozen=True)
 class TrackSections:
-    """The track sections of a train: their nodes (one per wheelset, train order) and their object."""
+    """The track sections of a train: their nodes (one per wheelset, train order) and their object.
+
+    ``nodes`` are the sections the wheels run on (the rails, with two
+    layers); ``sleeper_nodes`` the lower layer's (empty for one layer).
+    """
 
     nodes: list
     object_number: object
-    support: object  # railmodel.config.schema.TrackSupport
-
-    def static_deflection(self, axle_load):
-        """Vertical displacement (m, negative: down) of a section carrying ``axle_load`` (N)."""
-        return -np.asarray(axle_load, dtype=float) / self.support.vertical_stiffness
+    support: object  # railmodel.config.schema.TrackSupport or TwoLayerSupport
+    sleeper_nodes: list = field(default_factory=list)
 
 
 def section_matrices(support):
-    """Diagonal mass, stiffness and damping matrices (3 x 3) of one section, SI units."""
+    """Diagonal mass, stiffness and damping matrices (3 x 3) of one section layer, SI units."""
     mass = np.diag([support.lateral_mass, support.vertical_mass, support.roll_inertia])
     stiffness = np.diag([support.lateral_stiffness, support.vertical_stiffness, support.roll_stiffness])
     damping = np.diag([support.lateral_damping, support.vertical_damping, support.roll_damping])
     return mass, stiffness, damping
 
 
+def layers(support):
+    """The layers of a support, top first: ``[support]`` or ``[rail, sleeper]``."""
+    return [support.rail, support.sleeper] if hasattr(support, "rail") else [support]
+
+
 def add_track_sections(mbs, axle_loads, support):
-    """One track section per wheelset, each starting in its static deflection under its axle load.
+    """One track section per wheelset (one or two layers), each starting in its static deflection under its axle load.
 
     Parameters
     ----------
     mbs : exudyn.MainSystem
     axle_loads : sequence of float
         Static vertical load on each section, N (train order).
-    support : railmodel.config.schema.TrackSupport
+    support : railmodel.config.schema.TrackSupport or TwoLayerSupport
 
     Returns
     -------
     TrackSections
     """
-    mass, stiffness, damping = section_matrices(support)
     loads = np.asarray(axle_loads, dtype=float)
-    nodes = [mbs.AddNode(eii.NodeGenericODE2(referenceCoordinates=[0.0] * 3,
-                                             initialCoordinates=[0.0, -load / support.vertical_stiffness, 0.0],
-                                             initialCoordinates_t=[0.0] * 3, numberOfODE2Coordinates=3))
-             for load in loads]
-    n = 3 * len(nodes)
+    stack = layers(support)
+    matrices = [section_matrices(layer) for layer in stack]
+    # a layer's static deflection: its own springs' and those of the layers below it
+    sag = [sum(1.0 / m[1][1, 1] for m in matrices[i:]) for i in range(len(stack))]
+    nodes = [[mbs.AddNode(eii.NodeGenericODE2(referenceCoordinates=[0.0] * 3,
+                                              initialCoordinates=[0.0, -load * sag[i], 0.0],
+                                              initialCoordinates_t=[0.0] * 3, numberOfODE2Coordinates=3))
+              for load in loads] for i in range(len(stack))]
+    # each layer's springs and dampers act between it and the layer below (the ground under the last):
+    # row j of chain is layer j's displacement relative to the next
+    chain = np.eye(len(stack)) - np.eye(len(stack), k=1)
+    section = [block_diag(*(m[0] for m in matrices)),
+               *(sum(np.kron(np.outer(c, c), m[i]) for c, m in zip(chain, matrices)) for i in (1, 2))]
 
     def block_diagonal(block):
         m = exu.MatrixContainer()
-        m.SetWithDenseMatrix(np.kron(np.eye(len(nodes)), block), useDenseMatrix=False)
+        m.SetWithDenseMatrix(np.kron(np.eye(len(loads)), block), useDenseMatrix=False)
         return m
 
     # the springs are unloaded at zero displacement; the wheels' weight holds each section down
-    obj = mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=nodes, massMatrix=block_diagonal(mass),
-                                              stiffnessMatrix=block_diagonal(stiffness),
-                                              dampingMatrix=block_diagonal(damping), forceVector=np.zeros(n),
+    obj = mbs.AddObject(eii.ObjectGenericODE2(nodeNumbers=[layer[k] for k in range(len(loads)) for layer in nodes],
+                                              massMatrix=block_diagonal(section[0]),
+                                              stiffnessMatrix=block_diagonal(section[1]),
+                                              dampingMatrix=block_diagonal(section[2]),
+                                              forceVector=np.zeros(3 * len(stack) * len(loads)),
                                               visualization=eii.VObjectGenericODE2(show=False)))
-    return TrackSections(nodes, obj, support)
+    return TrackSections(nodes[0], obj, support, nodes[1] if len(stack) > 1 else [])
