@@ -9,7 +9,8 @@ SigmaY over the mean Q) and prints the table with each basis' deviation from
 the study. A variant changes the model for a sensitivity study:
 
     python scenarios/compare_study.py [--out out/compare] [--friction MU] [--primary-x FACTOR]
-                                      [--track rigid|co_running] [--contact-damping ALPHA]
+                                      [--track rigid|co_running|co_running_two_layer]
+                                      [--contact-damping ALPHA]
                                       [--switch worn|new] [--json]
 
 ``--sensitivity`` runs the variants of :data:`SENSITIVITY` and prints
@@ -216,6 +217,8 @@ SENSITIVITY = (
     ("primary longitudinal stiffness x 2", {"primary_x": 2.0}),
     ("co-running track sections (docs/track_data.md)", {"track": "co_running"}),
     ("contact damping 30 s/m (rigid track)", {"contact_damping": 30.0}),
+    ("two-layer track sections, contact damping 0.2 s/m (steel's)",
+     {"track": "co_running_two_layer", "contact_damping": 0.2}),
     ("new switch profiles (the generator's wear at zero)", {"switch": "new"}),
 )
 
@@ -265,7 +268,8 @@ def main(argv=None):
     parser.add_argument("--friction", type=float, help="wheel-rail friction of every case (default: the scenarios')")
     parser.add_argument("--primary-x", type=float, metavar="FACTOR",
                         help="factor on the primary longitudinal stiffness of every vehicle")
-    parser.add_argument("--track", choices=("rigid", "co_running"), help="simulation.track_model of every case")
+    parser.add_argument("--track", choices=("rigid", "co_running", "co_running_two_layer"),
+                        help="simulation.track_model of every case")
     parser.add_argument("--contact-damping", type=float, metavar="ALPHA",
                         help="simulation.contact_damping (Hunt-Crossley, s/m) of every case")
     parser.add_argument("--switch", choices=("worn", "new"),

@@ -36,7 +36,7 @@ References
    Dynamics 44 sup1 (2006) 921-931.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import exudyn as exu
 import exudyn.itemInterface as eii
@@ -49,16 +49,12 @@ SECTION_COORDINATES = ("lateral", "vertical", "roll")
 
 @dataclass(frozen=True)
 class TrackSections:
-    """The track sections of a train: their nodes (one per wheelset, train order) and their object.
-
-    ``nodes`` are the sections the wheels run on (the rails, with two
-    layers); ``sleeper_nodes`` the lower layer's (empty for one layer).
-    """
+    """The track sections of a train: the nodes the wheels run on (one per wheelset, train order; with two
+    layers the rails') and the sections' object."""
 
     nodes: list
     object_number: object
     support: object  # railmodel.config.schema.TrackSupport or TwoLayerSupport
-    sleeper_nodes: list = field(default_factory=list)
 
 
 def section_matrices(support):
@@ -115,4 +111,4 @@ def add_track_sections(mbs, axle_loads, support):
                                               dampingMatrix=block_diagonal(section[2]),
                                               forceVector=np.zeros(3 * len(stack) * len(loads)),
                                               visualization=eii.VObjectGenericODE2(show=False)))
-    return TrackSections(nodes[0], obj, support, nodes[1] if len(stack) > 1 else [])
+    return TrackSections(nodes[0], obj, support)
