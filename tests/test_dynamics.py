@@ -21,7 +21,7 @@ from railmodel.contact.wheelset import PATCH_FIELDS, contact_law
 from railmodel.model.bodies import add_rigid_body
 from railmodel.model.contact_object import WheelRailContact
 from railmodel.model.newton_jacobian import ContactNewtonJacobian
-from railmodel.model.track_section import SECTION_COORDINATES
+from railmodel.model.track_section import SECTION_COORDINATES, add_track_sections
 from railmodel.model.train import GRAVITY
 from railmodel.model.assembly import assemble_run
 from railmodel.model.runner import DerailmentMonitor, run_dynamic, solver_settings
@@ -399,6 +399,29 @@ def test_newton_jacobian_with_track_sections(wagon_setup, contact, track_model):
     for k, rot in enumerate(rotations):
         in_track = rot.T @ f[k, :3]
         np.testing.assert_allclose(f[k, 6:8], -in_track[1:], rtol=1e-9, atol=1e-9 * np.abs(in_track).max())
+
+
+def test_two_layer_section_has_the_chains_eigenfrequencies(wagon_setup):
+    """One two-layer section alone in Exudyn: its six undamped eigenfrequencies are those of the three chains
+    (lateral, vertical, roll) of rail mass on pad over sleeper mass on ballast, ``K = [[k_p, -k_p], [-k_p, k_p +
+    k_b]]``, ``M = diag(m_r, m_s)`` from the track file's values (scipy.linalg.eigh), to 1e-9 relative: Exudyn
+    assembles the layers' masses and springs as the chain has them (59 and 261 Hz laterally, 79 and 492 Hz
+    vertically and in roll)."""
+    from scipy.linalg import eigh
+
+    support = wagon_setup.track.config.two_layer_support
+    system = exu.SystemContainer()
+    mbs = system.AddSystem()
+    add_track_sections(mbs, [0.0], support)
+    mbs.Assemble()
+    values, _ = mbs.ComputeODE2Eigenvalues()
+    expected = []
+    for mass, stiffness in (("lateral_mass", "lateral_stiffness"), ("vertical_mass", "vertical_stiffness"),
+                            ("roll_inertia", "roll_stiffness")):
+        k_p, k_b = getattr(support.rail, stiffness), getattr(support.sleeper, stiffness)
+        expected += list(eigh(np.array([[k_p, -k_p], [-k_p, k_p + k_b]]),
+                              np.diag([getattr(support.rail, mass), getattr(support.sleeper, mass)]), eigvals_only=True))
+    np.testing.assert_allclose(np.sort(np.abs(values)), np.sort(expected), rtol=1e-9)
 
 
 @pytest.mark.parametrize("track_model", ["co_running", "co_running_two_layer"])
