@@ -40,7 +40,7 @@ def test_static_stiffness_is_winklers():
     assert static == pytest.approx(8 * EI * beta ** 3, rel=1e-6)
 
 
-@pytest.mark.parametrize("track", ["curve_r260.yaml", "turnout_1_9.yaml"])
+@pytest.mark.parametrize("track", ["curve_r260.yaml", "s_curve_r150.yaml", "turnout_1_9.yaml"])
 def test_shipped_sections_are_the_fit(track):
     support = yaml.safe_load((SCENARIOS / "tracks" / track).read_text())["support"]
     vertical, lateral = co_running_section(**VERTICAL), co_running_section(**LATERAL)
@@ -82,7 +82,7 @@ def test_two_layer_fit_follows_the_receptance(track):
     assert abs(point_receptance(w, **track)) > 5 * abs(1.0 / (one.stiffness + 1j * w * one.damping - one.mass * w ** 2))
 
 
-@pytest.mark.parametrize("track", ["curve_r260.yaml", "turnout_1_9.yaml"])
+@pytest.mark.parametrize("track", ["curve_r260.yaml", "s_curve_r150.yaml", "turnout_1_9.yaml"])
 def test_shipped_two_layer_sections_are_the_fit(track):
     layers = yaml.safe_load((SCENARIOS / "tracks" / track).read_text())["two_layer_support"]
     vertical, lateral = two_layer_section(**VERTICAL), two_layer_section(**LATERAL)
