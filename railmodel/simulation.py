@@ -34,7 +34,8 @@ Outputs are an :class:`xarray.Dataset` with dimensions ``time`` x ``wheel``
 :func:`write_results` (scipy engine), and a JSON summary (:func:`summarise`)
 whose figures follow :mod:`railmodel.evaluation` (the 50 ms rule, the three
 evaluation bases, EN 14363's 2 m mean); with track sections also their
-displacements ``track_lateral``, ``track_vertical``, ``track_roll``.
+displacements ``track_lateral``, ``track_vertical``, ``track_roll`` (with two
+layers the rails'; the sleeper layer's are ``sleeper_lateral`` ...).
 """
 
 import json
@@ -241,8 +242,11 @@ def simulate(setup, duration=None, progress=False, jacobian=True, curving=True):
                     out[f"{where}_{name}"] = (f"longitudinal_{where}", value)
         if sections is not None:
             track = contact.track_displacements(contact.state(mbs_, indices)[0])
+            sleepers = sections.sleeper_displacements(mbs_)
             for i, name in enumerate(SECTION_COORDINATES):
                 out[f"track_{name}"] = ("wheelset", track[:, i])
+                if sleepers is not None:
+                    out[f"sleeper_{name}"] = ("wheelset", sleepers[:, i])
         return out
 
     indices = contact.coordinate_indices(mbs)
@@ -263,9 +267,11 @@ def simulate(setup, duration=None, progress=False, jacobian=True, curving=True):
              "track_model": sim.track_model}
     ds = outputs_dataset(rec, contact, labels, attrs)
     for name, unit in zip(SECTION_COORDINATES, ("m", "m", "rad")):
-        if f"track_{name}" in ds:
-            ds[f"track_{name}"].attrs.update(units=unit, long_name=f"{name} displacement of the co-running track "
-                                                                    f"section under the wheelset")
+        for key, what in (("track", "the co-running track section (with two layers, the rails)"),
+                          ("sleeper", "the sleeper layer of the two-layer track section")):
+            if f"{key}_{name}" in ds:
+                ds[f"{key}_{name}"].attrs.update(units=unit, long_name=f"{name} displacement of {what} under the "
+                                                                        f"wheelset")
     s_front = sim.start_position + np.linspace(0.0, sc.speed * max(stats["sim_time_s"], 1e-3), 201)
     qs = assess_scenario(setup, s_front=s_front)
     stats["solve_wall_s"] = stats["wall_s"]

@@ -44,6 +44,12 @@ def table_pose(cs, lateral):
     return float(roll[0]), float(height[0] - height[1])
 
 
+def wagon_run(setup, cs, s_front, wheelset_shift=0.0, track_support=None):
+    """:func:`wagon_system`'s run (:class:`railmodel.model.assembly.RunModel`), its track sections included."""
+    return assemble_run(setup.train, setup.track.alignment, cs, s_front, setup.scenario.speed, settle=False,
+                        wheelset_shift=wheelset_shift, track_support=track_support)
+
+
 def wagon_system(setup, cs, s_front, wheelset_shift=0.0, track_support=None):
     """One wagon with the contact object, seated on the rails, wheelsets optionally shifted laterally.
 
@@ -60,8 +66,7 @@ def wagon_system(setup, cs, s_front, wheelset_shift=0.0, track_support=None):
     on a co-running track section (:mod:`railmodel.model.track_section`).
     Returns ``(mbs, model, contact)``, assembled.
     """
-    run = assemble_run(setup.train, setup.track.alignment, cs, s_front, setup.scenario.speed, settle=False,
-                       wheelset_shift=wheelset_shift, track_support=track_support)
+    run = wagon_run(setup, cs, s_front, wheelset_shift, track_support)
     return run.mbs, run.model, run.contact
 
 
@@ -70,17 +75,23 @@ def run_wagon(setup, cs, s_front, duration, output_rate, wheelset_shift=0.0, reu
     """Run :func:`wagon_system` with the runner; returns the outputs Dataset and the derailment (or None).
 
     With ``track_support`` the Dataset also holds ``track_lateral``,
-    ``track_vertical`` and ``track_roll`` (time x wheelset) of the sections.
+    ``track_vertical`` and ``track_roll`` (time x wheelset) of the sections,
+    and with two layers ``sleeper_lateral`` ... of the sleeper layer.
     """
     sim = setup.scenario.simulation
-    mbs, model, wr = wagon_system(setup, cs, s_front, wheelset_shift, track_support)
+    run = wagon_run(setup, cs, s_front, wheelset_shift, track_support)
+    mbs, model, wr = run.mbs, run.model, run.contact
     monitor = DerailmentMonitor(first_flange_contact(cs.table) + sim.derailment.lateral_margin,
                                 flange_height(cs.wheel_profile), sim.derailment.lift_off_time)
     indices = wr.coordinate_indices(mbs)
 
     def track_probe(mbs_):
         track = wr.track_displacements(wr.state(mbs_, indices)[0])
-        return {f"track_{name}": ("wheelset", track[:, i]) for i, name in enumerate(SECTION_COORDINATES)}
+        out = {f"track_{name}": ("wheelset", track[:, i]) for i, name in enumerate(SECTION_COORDINATES)}
+        sleepers = run.sections.sleeper_displacements(mbs_)
+        if sleepers is not None:
+            out.update({f"sleeper_{name}": ("wheelset", sleepers[:, i]) for i, name in enumerate(SECTION_COORDINATES)})
+        return out
 
     rec, derailment, _ = run_dynamic(mbs, wr, sim.time_step, duration, output_rate, monitor, cs.wheel_radius,
                                      cs.half_distance, reuse_structural_jacobian=reuse_structural_jacobian,
@@ -433,7 +444,8 @@ def test_track_sections_carry_the_wagon_in_steady_curving(wagon_setup, contact, 
     the window t = 3-5 s): vertical deflection ``z = -(Q_left + Q_right) /
     k_z`` and lateral ``y = SigmaY / k_y`` of each section the wheels run on
     (SigmaY the wheelset's track-shift force on it; with two layers ``k``
-    the pads' and the ballast's in series), tolerance 2 % of the figure; the
+    the pads' and the ballast's in series, and the sleeper layer's
+    deflection the load over the ballast's ``k`` alone), tolerance 2 % of the figure; the
     static deflection under the 80 t wagon's axle load, 196 kN / 184 MN/m =
     1.07 mm (both track files' static stiffness), within 5 % (load transfer
     in the curve); the mean track-shift force per wheelset m V^2 / (4 R) =
@@ -454,6 +466,13 @@ def test_track_sections_carry_the_wagon_in_steady_curving(wagon_setup, contact, 
     H = ds["wheelset_H"].values[window].mean(axis=0)
     y = ds["track_lateral"].values[window].mean(axis=0)
     np.testing.assert_allclose(y * k_y, H, rtol=0.02, atol=0.02 * np.abs(H).max())
+    if track_model == "co_running_two_layer":
+        z_s = ds["sleeper_vertical"].values[window].mean(axis=0)
+        y_s = ds["sleeper_lateral"].values[window].mean(axis=0)
+        np.testing.assert_allclose(-z_s * support.sleeper.vertical_stiffness, Q, rtol=0.02)
+        np.testing.assert_allclose(y_s * support.sleeper.lateral_stiffness, H, rtol=0.02, atol=0.02 * np.abs(H).max())
+    else:
+        assert "sleeper_vertical" not in ds
     wagon = wagon_setup.train.vehicles[0]
     assert -z.mean() == pytest.approx(wagon.mass * GRAVITY / 4 / 1.832e8, rel=0.05)
     speed = ds["wheelset_speed"].values[window].mean()

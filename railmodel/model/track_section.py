@@ -50,11 +50,20 @@ SECTION_COORDINATES = ("lateral", "vertical", "roll")
 @dataclass(frozen=True)
 class TrackSections:
     """The track sections of a train: the nodes the wheels run on (one per wheelset, train order; with two
-    layers the rails') and the sections' object."""
+    layers the rails'), the sections' object and, with two layers, the sleeper layer's nodes."""
 
     nodes: list
     object_number: object
     support: object  # railmodel.config.schema.TrackSupport or TwoLayerSupport
+    sleeper_nodes: tuple = ()
+
+    def sleeper_displacements(self, mbs):
+        """Lateral, vertical (m) and roll (rad) displacement of each sleeper section in the current state of
+        ``mbs`` (assembled), (n, 3); None with one layer."""
+        if not self.sleeper_nodes:
+            return None
+        q = np.asarray(mbs.systemData.GetODE2Coordinates())
+        return q[np.array([mbs.GetNodeODE2Index(n) for n in self.sleeper_nodes])[:, None] + np.arange(3)]
 
 
 def section_matrices(support):
@@ -111,4 +120,4 @@ def add_track_sections(mbs, axle_loads, support):
                                               dampingMatrix=block_diagonal(section[2]),
                                               forceVector=np.zeros(3 * len(stack) * len(loads)),
                                               visualization=eii.VObjectGenericODE2(show=False)))
-    return TrackSections(nodes[0], obj, support)
+    return TrackSections(nodes[0], obj, support, tuple(nodes[1]) if len(stack) > 1 else ())
