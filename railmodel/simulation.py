@@ -241,15 +241,16 @@ def simulate(setup, duration=None, progress=False, jacobian=True, curving=True):
                 for name, value in group.outputs(q[rows], q_t[rows]).items():
                     out[f"{where}_{name}"] = (f"longitudinal_{where}", value)
         if sections is not None:
-            track = contact.track_displacements(contact.state(mbs_, indices)[0])
-            sleepers = sections.sleeper_displacements(mbs_)
+            q = np.asarray(mbs_.systemData.GetODE2Coordinates())
+            track = contact.track_displacements(q[indices])
             for i, name in enumerate(SECTION_COORDINATES):
                 out[f"track_{name}"] = ("wheelset", track[:, i])
-                if sleepers is not None:
-                    out[f"sleeper_{name}"] = ("wheelset", sleepers[:, i])
+                if sleeper_rows is not None:
+                    out[f"sleeper_{name}"] = ("wheelset", q[sleeper_rows[:, i]])
         return out
 
     indices = contact.coordinate_indices(mbs)
+    sleeper_rows = None if sections is None else sections.sleeper_indices(mbs)
     # the detailed vehicles' places in the train (after the longitudinal vehicles ahead of them)
     labels = WheelLabels.of(model.wheelset_index + [sim.first_detailed_vehicle, 0, 0])
     monitor = DerailmentMonitor(lateral_limit, flange_height(cs.wheel_profile), sim.derailment.lift_off_time)

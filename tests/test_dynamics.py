@@ -84,13 +84,15 @@ def run_wagon(setup, cs, s_front, duration, output_rate, wheelset_shift=0.0, reu
     monitor = DerailmentMonitor(first_flange_contact(cs.table) + sim.derailment.lateral_margin,
                                 flange_height(cs.wheel_profile), sim.derailment.lift_off_time)
     indices = wr.coordinate_indices(mbs)
+    sleeper_rows = None if run.sections is None else run.sections.sleeper_indices(mbs)
 
     def track_probe(mbs_):
-        track = wr.track_displacements(wr.state(mbs_, indices)[0])
+        q = np.asarray(mbs_.systemData.GetODE2Coordinates())
+        track = wr.track_displacements(q[indices])
         out = {f"track_{name}": ("wheelset", track[:, i]) for i, name in enumerate(SECTION_COORDINATES)}
-        sleepers = run.sections.sleeper_displacements(mbs_)
-        if sleepers is not None:
-            out.update({f"sleeper_{name}": ("wheelset", sleepers[:, i]) for i, name in enumerate(SECTION_COORDINATES)})
+        if sleeper_rows is not None:
+            out.update({f"sleeper_{name}": ("wheelset", q[sleeper_rows[:, i]])
+                        for i, name in enumerate(SECTION_COORDINATES)})
         return out
 
     rec, derailment, _ = run_dynamic(mbs, wr, sim.time_step, duration, output_rate, monitor, cs.wheel_radius,
@@ -430,8 +432,8 @@ def test_two_layer_section_has_the_chains_eigenfrequencies(wagon_setup):
     for mass, stiffness in (("lateral_mass", "lateral_stiffness"), ("vertical_mass", "vertical_stiffness"),
                             ("roll_inertia", "roll_stiffness")):
         k_p, k_b = getattr(support.rail, stiffness), getattr(support.sleeper, stiffness)
-        expected += list(eigh(np.array([[k_p, -k_p], [-k_p, k_p + k_b]]),
-                              np.diag([getattr(support.rail, mass), getattr(support.sleeper, mass)]), eigvals_only=True))
+        masses = np.diag([getattr(support.rail, mass), getattr(support.sleeper, mass)])
+        expected += list(eigh(np.array([[k_p, -k_p], [-k_p, k_p + k_b]]), masses, eigvals_only=True))
     np.testing.assert_allclose(np.sort(np.abs(values)), np.sort(expected), rtol=1e-9)
 
 

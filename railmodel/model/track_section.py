@@ -57,13 +57,12 @@ class TrackSections:
     support: object  # railmodel.config.schema.TrackSupport or TwoLayerSupport
     sleeper_nodes: tuple = ()
 
-    def sleeper_displacements(self, mbs):
-        """Lateral, vertical (m) and roll (rad) displacement of each sleeper section in the current state of
-        ``mbs`` (assembled), (n, 3); None with one layer."""
+    def sleeper_indices(self, mbs):
+        """Indices (n, 3) of the sleeper sections' lateral, vertical and roll displacements in the system's
+        ODE2 vector (after ``mbs.Assemble()``); None with one layer."""
         if not self.sleeper_nodes:
             return None
-        q = np.asarray(mbs.systemData.GetODE2Coordinates())
-        return q[np.array([mbs.GetNodeODE2Index(n) for n in self.sleeper_nodes])[:, None] + np.arange(3)]
+        return np.array([mbs.GetNodeODE2Index(n) for n in self.sleeper_nodes])[:, None] + np.arange(3)
 
 
 def section_matrices(support):
