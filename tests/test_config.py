@@ -249,7 +249,8 @@ def test_curve_variant_refuses_a_turnout_and_a_radius_below_the_vehicles_minimum
 def test_turnout_variant_builds_the_geometry_and_its_switch(tmp_path, monkeypatch):
     """1:12 on R 500 m: exit heading atan(1/12), the curve 1/500 1/m, a generated switch of 35 stations (the
     blade reaches the 72 mm head width at sqrt(2 (R + g/2) 0.072) = 8.49 m). For 1:9 on R 260 m the
-    generated switch equals the shipped one point for point (the same generator and parameters)."""
+    generated switch equals the shipped one point for point (the same generator and parameters; to 1e-12 m, as
+    library versions round differently)."""
     from math import atan
 
     import numpy as np
@@ -268,8 +269,8 @@ def test_turnout_variant_builds_the_geometry_and_its_switch(tmp_path, monkeypatc
     generated, shipped = load_switch(own.track.config.turnout.switch_profiles), load_switch(SWITCH_DIR)
     assert [st for st, _ in generated] == [st for st, _ in shipped]
     for (_, a), (_, b) in zip(generated, shipped):
-        np.testing.assert_array_equal(a.y, b.y)
-        np.testing.assert_array_equal(a.z, b.z)
+        np.testing.assert_allclose(a.y, b.y, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(a.z, b.z, rtol=0, atol=1e-12)
 
 
 def test_turnout_variant_refusals(tmp_path, monkeypatch):
