@@ -76,6 +76,14 @@ Solution
     relaxing, or a solve that converges from no start, is reported
     (:class:`CurvingError`) with the reason.
 
+Track
+    The steady curving is solved on a rigid track, the basis of the
+    quasi-static method (docs/method.md section 4). The relaxation run damps
+    the wheel-rail contact with :data:`RIGID_TRACK_CONTACT_DAMPING` in place of
+    the scenario's ``contact_damping``, which is steel's own where the
+    scenario's track sections (pads, ballast) damp the wheelsets: the steady
+    state does not depend on it, as nothing in it moves towards the rails.
+
 Turnout entry (docs/method.md section 10)
     A turnout has no steady state at its entry. For a turnout track the same
     solve runs in the turnout curve's radius on plain rails (the track's rail
@@ -134,6 +142,10 @@ JACOBIAN_STEP = 1e-6
 #: Newton iterations at most, and the smallest line-search step before the solve gives up
 NEWTON_ITERATIONS = 40
 LINE_SEARCH_MIN = 1e-4
+#: s/m, the Hunt-Crossley factor of the relaxation run on the rigid track (module docstring): about half of
+#: critical for a wheelset on the contact stiffness; at 1-3 s/m the wheelsets chatter in flange contact on a rigid
+#: track (docs/validation.md, "A track that gives way")
+RIGID_TRACK_CONTACT_DAMPING = 10.0
 #: track before and after the train on the generated arc, m
 ARC_MARGIN = 20.0
 
@@ -575,7 +587,7 @@ def steady_curving(setup, radius=None, cant=None, progress=False, wheelset_shift
         if abs(roll - yaw) > 1e-9 * roll:  # the solve leaves out the spin angle: the wheelset must be axisymmetric
             raise CurvingError(f"{setup.train.file}: vehicle {vehicle.name!r}: wheelset inertia about x ({roll}) and "
                                f"z ({yaw}) differ: the steady-curving solve takes an axisymmetric wheelset")
-    cs = contact_setup(setup, plain_rails=True)
+    cs = contact_setup(setup.with_simulation(contact_damping=RIGID_TRACK_CONTACT_DAMPING), plain_rails=True)
     centres = vehicle_centres(setup.train, 0.0)
     front = setup.train.vehicles[0].geometry.bogie_pivot_half_distance
     train_length = front - centres[-1] + setup.train.vehicles[-1].geometry.bogie_pivot_half_distance

@@ -12,6 +12,7 @@ import pytest
 
 from railmodel.config import load_scenario
 from railmodel.config.loader import TrainSetup
+from railmodel.curving import RIGID_TRACK_CONTACT_DAMPING
 
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
 
@@ -26,8 +27,11 @@ def temporary_table_cache(tmp_path_factory):
 
 @pytest.fixture(scope="module")
 def wagon_setup():
-    """The curve scenario (R 260 m) with its train replaced by one VIRM-like wagon, no braking."""
+    """The curve scenario (R 260 m) with its train replaced by one VIRM-like wagon, no braking, on the rigid
+    track with the rigid track's contact damping (railmodel.curving.RIGID_TRACK_CONTACT_DAMPING): the basis of
+    the steady-curving solve and of the analytic references the dynamic tests compare with."""
     setup = load_scenario(SCENARIOS / "curve_braking.yaml", braking_coefficient=0.0)
+    setup = setup.with_simulation(track_model="rigid", contact_damping=RIGID_TRACK_CONTACT_DAMPING)
     wagon = next(v for v in setup.train.vehicles if v.name == "VIRM-like wagon")
     train = TrainSetup("one VIRM-like wagon", (wagon,), ("none",), (), setup.train.file)
     return dataclasses.replace(setup, train=train)

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from railmodel.cli import main
 from railmodel.config import load_scenario
@@ -223,8 +224,8 @@ def test_turnout_entry_carries_the_quasi_static_coupler_loads():
 
 def test_tracks_without_a_steady_curve_are_refused(wagon_setup, tmp_path):
     tangent = tmp_path / "tangent.yaml"
-    tangent.write_text((SCENARIOS / "tracks" / "curve_r260.yaml").read_text().split("alignment:")[0]
-                       + "alignment:\n  - type: tangent\n    length: 500.0\n")
+    track = yaml.safe_load((SCENARIOS / "tracks" / "curve_r260.yaml").read_text())
+    tangent.write_text(yaml.safe_dump(dict(track, alignment=[{"type": "tangent", "length": 500.0}])))
     scenario = tmp_path / "scenario.yaml"
     scenario.write_text((SCENARIOS / "curve_braking.yaml").read_text()
                         .replace("trains/virm_loc_7_wagons.yaml", str(SCENARIOS / "trains" / "virm_loc_7_wagons.yaml"))
