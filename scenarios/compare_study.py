@@ -215,10 +215,11 @@ SENSITIVITY = (
     ("primary longitudinal stiffness x 0.25", {"primary_x": 0.25}),
     ("primary longitudinal stiffness x 0.5", {"primary_x": 0.5}),
     ("primary longitudinal stiffness x 2", {"primary_x": 2.0}),
-    ("co-running track sections (docs/track_data.md)", {"track": "co_running"}),
-    ("contact damping 30 s/m (rigid track)", {"contact_damping": 30.0}),
-    ("two-layer track sections, contact damping 0.2 s/m (steel's)",
-     {"track": "co_running_two_layer", "contact_damping": 0.2}),
+    ("rigid track, contact damping 10 s/m (in place of the track's damping)",
+     {"track": "rigid", "contact_damping": 10.0}),
+    ("rigid track, contact damping 30 s/m", {"track": "rigid", "contact_damping": 30.0}),
+    ("one-layer co-running track sections, contact damping 3 s/m (docs/track_data.md)",
+     {"track": "co_running", "contact_damping": 3.0}),
     ("new switch profiles (the generator's wear at zero)", {"switch": "new"}),
 )
 

@@ -14,9 +14,10 @@ Every run starts with all wheelsets ``--shift`` (3 mm) to the left with the
 contact table's rigid-contact roll and height (bogie frames and carbody
 centred, so the primary lateral springs start deflected), no lateral velocity.
 The simulation settings (time step, contact damping, friction, derailment
-limits) are those of ``--scenario`` (the curve scenario); the track is rigid
-(``simulation.track_model: rigid``: the tangent track written here has no
-support block for co-running sections).
+limits, track model) are those of ``--scenario`` (the curve scenario); the
+tangent track written here carries the support blocks of the scenario's
+track file, so a scenario on co-running track sections runs on the same
+sections here.
 
 Stability criterion: a run is *unstable* when its lateral oscillation has
 neither died out nor is dying out at its end: the largest |lateral
@@ -68,7 +69,7 @@ import yaml
 
 from railmodel.config import load_scenario
 from railmodel.config.loader import read_yaml
-from railmodel.config.schema import KMH
+from railmodel.config.schema import KMH, SUPPORT_KEYS
 from railmodel.model.train import GRAVITY
 
 HERE = Path(__file__).resolve().parent
@@ -126,10 +127,13 @@ def single_vehicle_train(vehicle_file, folder):
     return target
 
 
-def tangent_track(length, folder):
-    """A straight track of ``length`` m, plain 60E1 at 1:40, 1435 mm gauge; returns its path."""
+def tangent_track(length, folder, support_from):
+    """A straight track of ``length`` m, plain 60E1 at 1:40, 1435 mm gauge, with the co-running support blocks
+    of the track file ``support_from``; returns its path."""
     track = {"name": f"tangent {length:.0f} m, 60E1 1:40", "gauge": 1.435, "rail_profile": "60E1",
              "rail_inclination": 0.025, "alignment": [{"type": "tangent", "length": float(length)}]}
+    blocks = yaml.safe_load(Path(support_from).read_text())
+    track.update({key: blocks[key] for key in SUPPORT_KEYS.values() if key in blocks})
     folder.mkdir(parents=True, exist_ok=True)
     target = folder / f"tangent_{length:.0f}m.yaml"
     target.write_text(yaml.safe_dump(track, sort_keys=False))
@@ -169,7 +173,7 @@ def perturbed_run(setup, cs, speed, shift, duration):
     wall0 = time.perf_counter()
     sim = setup.scenario.simulation
     run = assemble_run(setup.train, setup.track.alignment, cs, START_POSITION, speed, settle=False,
-                       wheelset_shift=shift, jacobian=True)
+                       wheelset_shift=shift, jacobian=True, track_support=setup.track.config.support_for(sim.track_model))
     mbs, model, contact = run.mbs, run.model, run.contact
     monitor = DerailmentMonitor(first_flange_contact(cs.table) + sim.derailment.lateral_margin,
                                 flange_height(cs.wheel_profile), sim.derailment.lift_off_time)
@@ -365,7 +369,8 @@ def main(argv=None):
 
     vehicle_file, args.out = args.vehicle.resolve(), args.out.resolve()
     travel = args.high / KMH * args.duration
-    track = tangent_track(100.0 * math.ceil((START_POSITION + travel + TRACK_MARGIN) / 100.0), args.out)
+    track = tangent_track(100.0 * math.ceil((START_POSITION + travel + TRACK_MARGIN) / 100.0), args.out,
+                          load_scenario(args.scenario).track.file)
     rows, cs = [], None
     for factor in args.factors:
         folder = args.out / vehicle_file.stem / f"kx{factor:g}_shift{args.shift * 1e3:g}mm_{args.duration:g}s"

@@ -32,14 +32,12 @@ simulation:                    # dynamic run (railmodel simulate)
                                # carbodies and bogie frames start in their quasi-static curving deflection (railmodel/model/settling.py):
                                # 8-vehicle train, 40 km/h, no braking: carbody sway 1.5-4 s +-1.2 to 5.2 mm instead of +-17 to 19 mm,
                                # leading outer wheel Y/Q +-0.010 instead of +-0.043
-  contact_damping: 10.0        # s/m, Hunt-Crossley factor: stands in for the damping of the rail support
-                               # (pads, sleepers) that the rigid track lacks; with 1 or 3 s/m the wheelsets
-                               # chatter in flange contact (lose contact, 0.5-2.8 MN impacts), 10 s/m (about
-                               # half of critical for the wheelset on the contact stiffness) removes it
-                               # (docs/performance.md)
+  contact_damping: 0.2         # s/m, Hunt-Crossley factor of steel on steel (0.08-0.32 s/m, Hunt & Crossley 1975);
+                               # the track's own damping is in the two-layer sections' pads and ballast
   normal_contact: hertz        # hertz | kik_piotrowski: one Hertz ellipse per zone (plain rails; the
                                # turnout scenarios take kik_piotrowski for the worn switch, docs/contact_mechanics.md)
-  track_model: rigid           # rigid | co_running | co_running_two_layer (docs/track_data.md)
+  track_model: co_running_two_layer  # rigid | co_running | co_running_two_layer: rails on pads over sleepers on
+                               # ballast under each wheelset, fitted to the track's receptance (docs/track_data.md)
   y_q_window: 0.05             # s, Y/Q peaks shorter than 50 ms are ignored (docs/method.md section 7)
   derailment:
     lateral_margin: 0.01       # m beyond the flangeway clearance (first flange contact, about 6 mm for

@@ -34,10 +34,12 @@ simulation:
     ramp_time: 2.0             # s, the compressive force builds up before the wagon under test reaches the S-curve (5.7 s)
     signal_speed: 250.0        # m/s, 250-280 m/s with acceleration valves (docs/freight_data.md E); needed: two vehicles exert an effort
   settling_time: 1.0           # s recorded but not evaluated
-  contact_damping: 10.0        # s/m, Hunt-Crossley factor, as the other scenarios (docs/validation.md)
+  contact_damping: 0.2         # s/m, Hunt-Crossley factor of steel on steel (0.08-0.32 s/m, Hunt & Crossley 1975);
+                               # the track's own damping is in the two-layer sections' pads and ballast
   normal_contact: hertz        # hertz | kik_piotrowski: one Hertz ellipse per zone (plain rails; the
                                # turnout scenarios take kik_piotrowski for the worn switch, docs/contact_mechanics.md)
-  track_model: rigid           # rigid | co_running | co_running_two_layer
+  track_model: co_running_two_layer  # rigid | co_running | co_running_two_layer: rails on pads over sleepers on
+                               # ballast under each wheelset, fitted to the track's receptance (docs/track_data.md)
   y_q_window: 0.05             # s, Y/Q peaks shorter than 50 ms are ignored (docs/method.md section 7)
   derailment:
     lateral_margin: 0.01       # m beyond the flangeway clearance, as the other scenarios

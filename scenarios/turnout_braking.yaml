@@ -27,15 +27,13 @@ simulation:                    # dynamic run (railmodel simulate)
     position: 250.0            # m, switch start = approach_length of tracks/turnout_1_9.yaml
     ramp_time: 0.5             # s, brake force build-up (the study starts at an instant; a short ramp)
   settling_time: 0.5           # s recorded but not evaluated: the train starts on the straight approach, seated on the rails
-  contact_damping: 10.0        # s/m, Hunt-Crossley factor: stands in for the damping of the rail support
-                               # (pads, sleepers) that the rigid track lacks; with 1 or 3 s/m the wheelsets
-                               # chatter in flange contact (lose contact, 0.5-2.8 MN impacts), 10 s/m (about
-                               # half of critical for the wheelset on the contact stiffness) removes it
-                               # (docs/performance.md)
+  contact_damping: 0.2         # s/m, Hunt-Crossley factor of steel on steel (0.08-0.32 s/m, Hunt & Crossley 1975);
+                               # the track's own damping is in the two-layer sections' pads and ballast
   normal_contact: kik_piotrowski  # hertz | kik_piotrowski: strip-wise non-Hertzian patches for the worn
                                # switch's conformal contact; one Hertz ellipse per zone chattered there
                                # (docs/validation.md, "The switch contact model")
-  track_model: rigid           # rigid | co_running | co_running_two_layer (docs/track_data.md)
+  track_model: co_running_two_layer  # rigid | co_running | co_running_two_layer: rails on pads over sleepers on
+                               # ballast under each wheelset, fitted to the track's receptance (docs/track_data.md)
   y_q_window: 0.05             # s, Y/Q peaks shorter than 50 ms are ignored (docs/method.md section 7)
   derailment:
     lateral_margin: 0.01       # m beyond the flangeway clearance (first flange contact, about 6 mm for
