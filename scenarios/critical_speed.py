@@ -173,7 +173,8 @@ def perturbed_run(setup, cs, speed, shift, duration):
     wall0 = time.perf_counter()
     sim = setup.scenario.simulation
     run = assemble_run(setup.train, setup.track.alignment, cs, START_POSITION, speed, settle=False,
-                       wheelset_shift=shift, jacobian=True, track_support=setup.track.config.support_for(sim.track_model))
+                       wheelset_shift=shift, jacobian=True,
+                       track_support=setup.track.config.support_for(sim.track_model))
     mbs, model, contact = run.mbs, run.model, run.contact
     monitor = DerailmentMonitor(first_flange_contact(cs.table) + sim.derailment.lateral_margin,
                                 flange_height(cs.wheel_profile), sim.derailment.lift_off_time)

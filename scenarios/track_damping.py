@@ -34,8 +34,8 @@ COLUMNS = (
     ("strips, two layers (shipped)", "kik_piotrowski", "co_running_two_layer"),
 )
 #: the table's rows: (label, contact damping in s/m)
-ROWS = (("10 s/m (in place of the track's damping)", 10.0), ("3 s/m", 3.0), ("1 s/m", 1.0), ("0.32 s/m (steel, upper)", 0.32),
-        ("0.2 s/m (steel; shipped)", 0.2), ("0.08 s/m (steel, lower)", 0.08))
+ROWS = (("10 s/m (in place of the track's damping)", 10.0), ("3 s/m", 3.0), ("1 s/m", 1.0),
+        ("0.32 s/m (steel, upper)", 0.32), ("0.2 s/m (steel; shipped)", 0.2), ("0.08 s/m (steel, lower)", 0.08))
 #: the cells that are run: (normal contact, track model, contact damping)
 CELLS = (
     ("hertz", "rigid", 10.0), ("hertz", "co_running", 1.0), ("hertz", "co_running_two_layer", 0.2),
