@@ -6,6 +6,7 @@ library (:func:`contact_setup`: the contact tables and law of a scenario's
 train and track); the kernels know nothing of files.
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -286,9 +287,13 @@ def contact_setup(setup, shift_max=None, plain_rails=False):
     rail = load_profile(_track_file_path(setup, track.rail_profile), kind="rail")
     common = dict(inclination=track.rail_inclination, gauge=track.gauge, flange_back=ws.flange_back_distance,
                   wheel_radius=ws.nominal_wheel_radius)
-    material = ContactMaterial(friction=setup.scenario.wheel_rail_friction,
-                               damping=setup.scenario.simulation.contact_damping,
-                               normal_contact=setup.scenario.simulation.normal_contact)
+    sim = setup.scenario.simulation
+    strips_from = -math.inf
+    if sim.approach_normal_contact is not None and not plain_rails:
+        # the Hertz ellipses up to the plain-rail station before the blade tip (loader: a turnout track)
+        strips_from = setup.track.turnout.s_switch_start - SWITCH_PLAIN_MARGIN
+    material = ContactMaterial(friction=setup.scenario.wheel_rail_friction, damping=sim.contact_damping,
+                               normal_contact=sim.normal_contact, strips_from=strips_from)
     if setup.track.turnout is None or plain_rails:
         table = build_contact_table([WheelRailPair(wheel, rail, **common)], [0.0], shift_max=shift_max,
                                     E_star=material.contact_modulus)

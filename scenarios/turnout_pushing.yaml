@@ -32,6 +32,9 @@ simulation:                    # dynamic run (railmodel simulate)
   normal_contact: kik_piotrowski  # hertz | kik_piotrowski: strip-wise non-Hertzian patches for the worn
                                # switch's conformal contact; one Hertz ellipse per zone chattered there
                                # (docs/validation.md, "The switch contact model")
+  approach_normal_contact: hertz  # on the plain rails before the switch: one Hertz ellipse per zone (new profiles,
+                               # non-conformal; a third of the strips' cost); turnout_braking moves < 0.6 %
+                               # (docs/performance.md)
   track_model: co_running_two_layer  # rigid | co_running | co_running_two_layer: rails on pads over sleepers on
                                # ballast under each wheelset, fitted to the track's receptance (docs/track_data.md)
   y_q_window: 0.05             # s, Y/Q peaks shorter than 50 ms are ignored (docs/method.md section 7)

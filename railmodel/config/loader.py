@@ -392,4 +392,13 @@ def load_scenario(path, wagons=None, locomotive=None, radius=None, crossing_rati
     if model in schema.SUPPORT_KEYS and track.config.support_for(model) is None:
         raise ConfigError(path, "simulation.track_model", f"'{model}' needs a '{schema.SUPPORT_KEYS[model]}' block "
                                                           f"in the track file {track.file} (the co-running track section)")
+    approach = scenario.simulation.approach_normal_contact
+    if approach is not None and track.turnout is None:
+        raise ConfigError(path, "simulation.approach_normal_contact",
+                          f"{approach!r} needs a turnout track (the plain rails before its switch); {track.file} has "
+                          f"no turnout")
+    if approach is not None and scenario.simulation.normal_contact != "kik_piotrowski":
+        raise ConfigError(path, "simulation.approach_normal_contact",
+                          f"{approach!r} is for the plain rails before a switch whose normal_contact is "
+                          f"'kik_piotrowski'; normal_contact is {scenario.simulation.normal_contact!r}")
     return ScenarioSetup(scenario, train, track, path)

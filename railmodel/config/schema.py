@@ -477,6 +477,10 @@ class Simulation(Strict):
     # contact table, or Kik-Piotrowski's strip-wise patches for conformal contact (docs/method.md section 3).
     # Optional: without it, hertz.
     normal_contact: Literal["hertz", "kik_piotrowski"] = "hertz"
+    # on a turnout track with normal_contact kik_piotrowski: the normal contact on the plain rails before the
+    # switch, up to its plain-rail table station (hertz: non-conformal contact of new profiles, where one
+    # ellipse per zone holds and costs a third of the strips). Optional: without it, normal_contact everywhere.
+    approach_normal_contact: Optional[Literal["hertz"]] = None
     # co_running: the track file's support under each wheelset; co_running_two_layer: its two_layer_support
     track_model: Literal["rigid", "co_running", "co_running_two_layer"]
     y_q_window: NonNegative  # s, minimum duration of a counted Y/Q peak (the 50 ms rule)

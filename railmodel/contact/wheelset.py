@@ -122,6 +122,10 @@ class ContactMaterial:
         switches, flange roots).
     virtual_penetration : float
         Kik-Piotrowski's virtual penetration share eps, - (0.55, Piotrowski & Kik 2008).
+    strips_from : float
+        With ``normal_contact="kik_piotrowski"``: track position from which
+        the strips apply, m; before it the Hertz ellipses (the plain rails
+        before a switch). Default: everywhere.
     """
 
     youngs_modulus: float = 210e9
@@ -132,6 +136,7 @@ class ContactMaterial:
     grid: tuple = FASTSIM_GRID
     normal_contact: str = "hertz"
     virtual_penetration: float = VIRTUAL_PENETRATION
+    strips_from: float = -math.inf
 
     def __post_init__(self):
         if self.normal_contact not in NORMAL_CONTACT:
@@ -162,7 +167,7 @@ def law_params(table, material):
     -------
     tuple
         Table arrays, material vector ``(r0, G, nu, mu, alpha, v_min, model, eps,
-        strip width)`` (``model`` the index in :data:`NORMAL_CONTACT`), FASTSIM grid, work
+        strip width, strips_from)`` (``model`` the index in :data:`NORMAL_CONTACT`), FASTSIM grid, work
         arrays, the strips' arrays: strips, strip gaps, the tabulated G
         of :mod:`railmodel.contact.kik_piotrowski` and their work arrays, and
         Kalker's table at the material's Poisson's ratio
@@ -179,6 +184,7 @@ def law_params(table, material):
         table.wheel_radius, material.shear_modulus, material.poisson_ratio,
         material.friction, material.damping, material.min_speed,
         NORMAL_CONTACT.index(material.normal_contact), material.virtual_penetration, STRIP_WIDTH,
+        material.strips_from,
     ])
     grid = np.array(material.grid, dtype=np.int64)
     # work arrays of the kernel (interpolated zones, contact point, the patches' FASTSIM lanes and their
@@ -590,7 +596,7 @@ def contact_law(params, k, s, curvature, cant, lateral, vertical, A, v, w, force
     for i in range(3):
         force[i] = 0.0
         moment[i] = 0.0
-    if m[6] != 0.0:
+    if m[6] != 0.0 and s >= m[9]:
         strip_contact_nb(params, s, lateral, height, height0, roll, roll0, yaw, v, w, speed, force, moment, patches)
         return
     loaded = hertz_patches_nb(params, lateral, height, height0, roll, roll0, yaw, v, w, speed, vertical, patches)
