@@ -105,6 +105,10 @@ def test_tracks_are_built():
          "two_layer_support.subgrade", "unknown key"),
         ("turnout_braking.yaml", lambda d: d["simulation"].__setitem__("track_model", "elastic"),
          "simulation.track_model", "'rigid', 'co_running' or 'co_running_two_layer'"),
+        ("turnout_braking.yaml", lambda d: d["simulation"].__setitem__("approach_normal_contact", "strips"),
+         "simulation.approach_normal_contact", "'hertz'"),
+        ("turnout_braking.yaml", lambda d: d["simulation"].__setitem__("normal_contact", "hertz"),
+         "simulation.approach_normal_contact", "whose normal_contact is 'kik_piotrowski'; normal_contact is 'hertz'"),
     ],
 )
 def test_bad_input_names_file_key_and_expectation(scenario_tree, file, change, key, expected):
@@ -127,6 +131,15 @@ def test_co_running_track_needs_support(scenario_tree, model, block):
         load_scenario(scenario_tree / "turnout_braking.yaml")
     edit(scenario_tree / "turnout_braking.yaml", lambda d: d["simulation"].__setitem__("track_model", "rigid"))
     assert getattr(load_scenario(scenario_tree / "turnout_braking.yaml").track.config, block) is None
+
+
+def test_approach_normal_contact_needs_a_turnout(scenario_tree):
+    """simulation.approach_normal_contact on a track without a switch: the key and the track file are named."""
+    edit(scenario_tree / "curve_braking.yaml", lambda d: d["simulation"].update(normal_contact="kik_piotrowski",
+                                                                               approach_normal_contact="hertz"))
+    with pytest.raises(ConfigError, match=r"curve_braking.yaml: simulation.approach_normal_contact: 'hertz' needs a "
+                                          r"turnout track .*curve_r260.yaml has no turnout"):
+        load_scenario(scenario_tree / "curve_braking.yaml")
 
 
 def test_arc_segment_needs_radius(scenario_tree):

@@ -187,6 +187,26 @@ def test_compiled_train_kernel_equals_numpy_version(table):
     assert (flange & (patches[..., PF["normal_force"]] > 0)).any()  # the spread reaches the flange
 
 
+def test_strips_apply_from_their_track_position(table):
+    """ContactMaterial(normal_contact="kik_piotrowski", strips_from=s1): before s1 the law is the Hertz
+    ellipses' to the bit, from s1 on the strips' (the plain rails before a switch, scenario key
+    approach_normal_contact). The states reach tread and flange contact, where the two laws differ."""
+    n = 32
+    _, lat, vert, A, v, w = benchmark_states(table, n)
+
+    def forces(material, s):
+        force, moment = np.zeros((n, 3)), np.zeros((n, 3))
+        train_contact_nb(law_params(table, material), np.full(n, s), lat, vert, A, v, w, force, moment,
+                         np.zeros((n, 2, 2, N_PATCH_FIELDS)))
+        return force
+
+    split = ContactMaterial(normal_contact="kik_piotrowski", strips_from=2.0)
+    hertz, strips = forces(ContactMaterial(), 0.0), forces(ContactMaterial(normal_contact="kik_piotrowski"), 0.0)
+    assert np.abs(hertz - strips).max() > 100.0  # N: the laws differ on these states
+    np.testing.assert_array_equal(forces(split, 1.999), hertz)
+    np.testing.assert_array_equal(forces(split, 2.0), strips)
+
+
 def test_mirrored_wheelsets_give_mirrored_forces(table):
     """(y, yaw, roll, v_y, w_z) -> (-y, -yaw, -roll, -v_y, -w_z) mirrors the forces:
     Fx, Fz equal, Fy opposite; left and right patches swap (exact to 1e-9 N)."""
