@@ -6,8 +6,9 @@ strip-wise Kik-Piotrowski law), a ``simulation.track_model`` (rigid, the
 one-layer or the two-layer co-running sections, docs/track_data.md) and a
 ``simulation.contact_damping`` (Hunt-Crossley, s/m; steel's own is
 0.08-0.32 s/m). Each cell gives the worst wheel's chatter and all wheels'
-(:func:`railmodel.evaluation.chatter_time`), max Y/Q after the 50 ms rule
-and the largest per-bogie H/Q, and prints the table:
+(:func:`railmodel.evaluation.chatter_time`), max Y/Q after the 50 ms rule,
+the largest per-bogie H/Q and the peak raw wheel forces Q and Y (the
+turnout's impacts), and prints the table:
 
     python scenarios/track_damping.py [--out out/track_damping] [--json]
 
@@ -54,17 +55,21 @@ def run_cell(out, normal_contact, track_model, contact_damping):
     summary = simulate(setup, progress=True).summary
     figures = {k: summary[k] for k in ("derailed", "derailment", "sim_time_s", "max_chatter_s", "total_chatter_s",
                                        "max_Y_Q", "max_bogie_H_Q")}
+    figures.update(peak_Q_N=max(w["max_Q_N"] for w in summary["wheels"]),
+                   peak_Y_N=max(w["max_Y_N"] for w in summary["wheels"]))
     path.write_text(json.dumps(figures, indent=1) + "\n")
     return figures
 
 
 def cell_text(figures):
-    """``worst / all wheels' chatter, max Y/Q, per-bogie H/Q``; a derailment with its cause and time."""
+    """``worst / all wheels' chatter, max Y/Q, per-bogie H/Q, the raw peak Q / Y of any wheel (kN)``; a
+    derailment with its cause and time."""
     text = f"{figures['max_chatter_s']:.3g} / {figures['total_chatter_s']:.3g} s"
     if figures["derailed"]:
         d = figures["derailment"]
         return f"{text}, then {d['cause']} at {d['time_s']:.2f} s"
-    return f"{text}, {figures['max_Y_Q']:.3f}, {figures['max_bogie_H_Q']:.3f}"
+    return (f"{text}, {figures['max_Y_Q']:.3f}, {figures['max_bogie_H_Q']:.3f}, "
+            f"{figures['peak_Q_N'] / 1e3:.0f} / {figures['peak_Y_N'] / 1e3:.0f} kN")
 
 
 def markdown(results):
