@@ -29,9 +29,9 @@ from railmodel.model.newton_jacobian import ContactNewtonJacobian
 from railmodel.model.train import build_train
 
 #: generalized-alpha spectral radius at infinity: damps the high-frequency contact modes that the step does not
-#: resolve. 0.6: on the two-layer track the rails (18.6 kg each laterally) on the flange contact's stiffness ring at
-#: 500-700 Hz; with 0.8 a flange impact of a Hertz ellipse on them ran away in one step (a 5-vehicle train in
-#: R 260 m, 0.13 s after its start), which 0.5 ms steps or 0.6 remove (docs/performance.md)
+#: resolve. 0.6: on the two-layer track the rails (18.6 kg each laterally) sit on the stiff flange contact, a mode
+#: far above what 1 ms steps resolve; with 0.8 a flange impact of a Hertz ellipse on them ran away in one step (a
+#: 5-vehicle train in R 260 m, 0.13 s after its start), which 0.5 ms steps or 0.6 remove (docs/performance.md)
 SPECTRAL_RADIUS = 0.6
 #: Newton relative tolerance: the residual of a step is reduced by this factor (Exudyn: relativeTolerance)
 NEWTON_RELATIVE_TOLERANCE = 0.1
