@@ -29,12 +29,14 @@ from railmodel.model.newton_jacobian import ContactNewtonJacobian
 from railmodel.model.train import build_train
 
 #: generalized-alpha spectral radius at infinity: damps the high-frequency contact modes that the step does not
-#: resolve. 0.6: on the two-layer track the rails (18.6 kg each laterally) sit on the stiff flange contact, a mode
-#: far above what 1 ms steps resolve; with 0.8 a flange impact of a Hertz ellipse on them ran away in one step (a
-#: 5-vehicle train in R 260 m, 0.13 s after its start), which 0.5 ms steps or 0.6 remove (docs/performance.md)
+#: resolve (the two-layer track's rails, 18.6 kg each laterally, on the stiff flange contact); 0.6 against 0.8:
+#: 6 % fewer Newton iterations in the turnout case, max Y/Q -0.04 % (docs/performance.md)
 SPECTRAL_RADIUS = 0.6
-#: Newton relative tolerance: the residual of a step is reduced by this factor (Exudyn: relativeTolerance)
-NEWTON_RELATIVE_TOLERANCE = 0.1
+#: Newton relative tolerance: the residual of a step is reduced by this factor (Exudyn: relativeTolerance).
+#: 1e-2: on the two-layer track at steel's contact damping, the flange impacts of a train started in the curve
+#: (its wheelsets centred) passed 1e-1 unconverged and ran away within 0.1-0.15 s at 40-70 km/h (flange climb,
+#: lateral jump); 1e-2 holds at 30-70 km/h for 10 % more iterations in the turnout case (docs/performance.md)
+NEWTON_RELATIVE_TOLERANCE = 1e-2
 
 
 # --- derailment detection ----------------------------------------------------------------------
@@ -154,8 +156,7 @@ def solver_settings(time_step, duration, spectral_radius=SPECTRAL_RADIUS):
     ti.generalizedAlpha.computeInitialAccelerations = True
     ti.adaptiveStep = True  # a failed Newton step is retried with half the step
     ti.minimumStepSize = time_step / 64
-    # measured (docs/performance.md): 1e-1 against 1e-2 changes the maximum Y/Q by 0.2-0.4 % on the
-    # turnout and curve cases (1e-2 against 1e-4: 0.2 %) and cuts the wall time by 30 %
+    # measured on the rigid track (docs/performance.md): 1e-2 against 1e-4 changes the maximum Y/Q by 0.2 %
     ti.newton.relativeTolerance = NEWTON_RELATIVE_TOLERANCE
     ti.newton.absoluteTolerance = 1.0  # N, on residual forces of 1e4-1e5 N
     ti.newton.useModifiedNewton = True
