@@ -42,29 +42,34 @@ def wagon_run(wagon_simulation):
     return wagon_simulation.dataset
 
 
-def test_lone_wagon_matches_the_dynamic_run_coasting_in_the_arc(wagon_curving, wagon_run):
+def test_lone_wagon_matches_the_dynamic_run_coasting_in_the_arc(wagon_setup, wagon_run):
     """The steady state against the dynamic run's mean over t = 4-10 s (the window of
-    tests/test_dynamics.py), every wheel and wheelset of the wagon (issue 11's check).
+    tests/test_dynamics.py), every wheel and wheelset of the wagon (issue 11's check), at the
+    run's mean speed over that window.
 
-    Tolerances (the issue's): Y and Q of every wheel 5 % of the dynamic mean, the angle of
-    attack 10 %; the lateral shift 5 %. What is left in the dynamic means: the carbody sway
-    (settled start, +-1-5 mm) and the 1-2 % of speed the coasting wagon loses to its
-    curving resistance over the run. Measured: Y within 3.7 % (the inner wheels'
-    -2.7 kN of the trailing wheelsets; 0.7 % on the flanging wheels), Q 1.2 %, attack
-    3.0 %, shift 0.8 %.
+    The coasting wagon loses speed to its curving resistance (1.9 % below the scenario's
+    40 km/h on the window's mean), and the trailing wheelsets' small Y follow the speed
+    closely (at the scenario's speed the steady state is 5.6 % and 9.4 % above the dynamic
+    mean on them). At the window's mean speed the tolerances are tighter than the issue's
+    (Y and Q of every wheel 5 % of the dynamic mean, the angle of attack 10 %, the lateral
+    shift 5 %): Y and Q 1 %, attack and shift 2 %; measured: Y within 0.25 %, Q 0.02 %,
+    attack 0.12 %, shift 0.47 %. What is left is the carbody sway from the settled start
+    (+-1-5 mm).
     """
     ds = wagon_run
     window = ds["time"].values >= 4.0 - 1e-9
+    speed = float(ds["vehicle_speed"].values[window].mean())
+    assert speed == pytest.approx(0.981 * wagon_setup.scenario.speed, rel=0.005)  # the curving resistance's loss
+    curving = steady_curving(dataclasses.replace(
+        wagon_setup, scenario=wagon_setup.scenario.model_copy(update={"speed": speed})))
     Y = ds["Y"].values[window].mean(axis=0).reshape(-1, 2)
     Q = ds["Q"].values[window].mean(axis=0).reshape(-1, 2)
-    np.testing.assert_allclose(wagon_curving.Y, Y, rtol=0.05)
-    np.testing.assert_allclose(wagon_curving.Q, Q, rtol=0.05)
-    np.testing.assert_allclose(wagon_curving.angle_of_attack, ds["wheelset_yaw"].values[window].mean(axis=0),
-                               rtol=0.10)
-    np.testing.assert_allclose(wagon_curving.lateral_shift, ds["wheelset_lateral"].values[window].mean(axis=0),
-                               rtol=0.05)
+    np.testing.assert_allclose(curving.Y, Y, rtol=0.01)
+    np.testing.assert_allclose(curving.Q, Q, rtol=0.01)
+    np.testing.assert_allclose(curving.angle_of_attack, ds["wheelset_yaw"].values[window].mean(axis=0), rtol=0.02)
+    np.testing.assert_allclose(curving.lateral_shift, ds["wheelset_lateral"].values[window].mean(axis=0), rtol=0.02)
     # the flanging leading wheelsets: on their flanges, towards the outer (left) rail of this right-hand curve
-    assert (wagon_curving.lateral_shift[[0, 2]] > 5e-3).all()
+    assert (curving.lateral_shift[[0, 2]] > 5e-3).all()
 
 
 def test_simulate_summary_carries_the_curving_dmc(wagon_simulation, wagon_curving):
