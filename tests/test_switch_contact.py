@@ -33,15 +33,17 @@ def runs():
 
 
 def test_strip_contact_does_not_chatter_in_the_worn_switch(runs):
-    """Every wheel within 0.1 s (measured: 0.010 s at most, 0.054 s over the 16 wheels)."""
+    """Every wheel within 0.1 s (measured on the shipped two-layer track at steel's contact damping,
+    0.2 s/m: 0.002 s at most, 0.004 s over the 16 wheels)."""
     summary = runs["kik_piotrowski"]
     assert not summary["derailed"]
     assert summary["max_chatter_s"] <= CHATTER_LIMIT
 
 
 def test_multi_hertzian_contact_chatters_in_the_worn_switch(runs):
-    """The same run with one Hertz ellipse per zone: the locomotive's leading outer wheel chatters beyond
-    0.1 s (measured 0.128 s; 0.384 s over the 16 wheels), the case the strip-wise model mends."""
+    """The same run with one Hertz ellipse per zone: a wheel chatters beyond
+    0.1 s (measured on the two-layer track at 0.2 s/m: 1.91 s; 2.28 s over the 16 wheels), the case the
+    strip-wise model mends."""
     summary = runs["hertz"]
     assert summary["max_chatter_s"] > CHATTER_LIMIT
     assert summary["total_chatter_s"] > 3 * runs["kik_piotrowski"]["total_chatter_s"]
