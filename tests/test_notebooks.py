@@ -84,7 +84,8 @@ def test_stored_time_series_are_those_of_the_stored_runs():
         with xr.open_dataset(path, engine="scipy") as ds:
             t = ds["time"].values
             dt = 1.0 / ds.attrs["output_rate_hz"]
-            assert t[0] == pytest.approx(summary["evaluated_from_s"], abs=1e-9), path.name
+            # outputs are taken on converged steps: after a reduced step they stand up to a step off the grid
+            assert summary["evaluated_from_s"] - 1e-9 <= t[0] < summary["evaluated_from_s"] + dt, path.name
             assert t[-1] == pytest.approx(summary["sim_time_s"], abs=dt), path.name  # the run's last output sample
             assert ds.sizes["coupler"] == 7, path.name
             if "Y" not in ds:
