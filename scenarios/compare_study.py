@@ -5,8 +5,10 @@ section 9; curve and turnout, coasting and braking mu = 0.4, Scharfenberg,
 and the curve braking with buffers and chain), evaluates each figure on the
 three bases of :mod:`railmodel.evaluation` (per wheel Y and Y/Q; per
 wheelset SigmaY and SigmaY / Q of the flanging wheel; per bogie the mean
-SigmaY over the mean Q) and prints the table with each basis' deviation from
-the study. A variant changes the model for a sensitivity study:
+SigmaY over the mean Q), and the quotients also with the net forces over the
+static wheel load Q0 = m g / 8 (per wheelset and per bogie over Q0: the
+candidate basis of a quotient whose Q is no flanging wheel's), and prints the
+table with each basis' deviation from the study. A variant changes the model for a sensitivity study:
 
     python scenarios/compare_study.py [--out out/compare] [--friction MU] [--primary-x FACTOR]
                                       [--track rigid|co_running|co_running_two_layer]
@@ -25,6 +27,7 @@ computes only the missing ones.
 """
 
 import argparse
+import functools
 import json
 import sys
 from pathlib import Path
@@ -64,9 +67,13 @@ FIGURES = (
      48.4e3, "N"),
     ("turnout, braking: quotient, locomotive's rear bogie", "turnout braking", LOCOMOTIVE_REAR, "quotient", 0.41, "1"),
 )
-BASES = ("wheel", "wheelset", "bogie")
-#: summary keys of a bogie entry per basis (railmodel.simulation.bogie_entries)
-KEYS = {"force": ("max_Y_N", "max_H_N", "max_bogie_H_N"), "quotient": ("max_Y_Q", "max_H_Q", "max_bogie_H_Q")}
+BASES = ("wheel", "wheelset", "bogie", "wheelset_Q0", "bogie_Q0")
+#: the bases' column titles
+TITLES = ("per wheel", "per wheelset", "per bogie", "per wheelset over Q0", "per bogie over Q0")
+#: summary keys of a bogie entry per basis (railmodel.simulation.bogie_entries); the last two divide the net
+#: forces by the static wheel load Q0 instead of the flanging wheels' Q (the same forces as per wheelset and bogie)
+KEYS = {"force": ("max_Y_N", "max_H_N", "max_bogie_H_N", "max_H_N", "max_bogie_H_N"),
+        "quotient": ("max_Y_Q", "max_H_Q", "max_bogie_H_Q", "max_H_N", "max_bogie_H_N")}
 
 
 def variant_train(scenario, out, primary_x):
@@ -174,10 +181,22 @@ def figure_values(figure, runs):
     if data is None:
         return {basis: None for basis in BASES}
     if quantity == "mean_force":
-        return dict(data["mean_force_before_braking"][f"{bogie[0]},{bogie[1]}"])
+        means = data["mean_force_before_braking"][f"{bogie[0]},{bogie[1]}"]
+        return {**means, "wheelset_Q0": means["wheelset"], "bogie_Q0": means["bogie"]}
     entries = {(b["vehicle"], b["bogie"]): b for b in data["bogies"]}
     chosen = [entries[bogie]] if bogie else [entries[LOCOMOTIVE_REAR], entries[FIRST_WAGON_LEADING]]
-    return {basis: max(e[key] for e in chosen) for basis, key in zip(BASES, KEYS[quantity])}
+    Q0 = static_wheel_loads()
+    return {basis: max(e[key] / (Q0[e["vehicle"]] if quantity == "quotient" and basis.endswith("_Q0") else 1.0)
+                       for e in chosen)
+            for basis, key in zip(BASES, KEYS[quantity])}
+
+
+@functools.cache
+def static_wheel_loads():
+    """Static wheel load m g / 8 of each vehicle of the study's train, N (no variant changes a mass)."""
+    from railmodel.model.train import GRAVITY
+
+    return [v.mass * GRAVITY / 8.0 for v in load_scenario(HERE / CASES["curve coasting"][0]).train.vehicles]
 
 
 def table(runs):
@@ -194,7 +213,7 @@ def table(runs):
 
 def markdown(rows):
     """The table as Markdown, forces in kN."""
-    lines = ["| figure | study | per wheel | per wheelset | per bogie |", "|---|---|---|---|---|"]
+    lines = ["| figure | study | " + " | ".join(TITLES) + " |", "|---" * (len(TITLES) + 2) + "|"]
     for r in rows:
         scale, fmt = (1e-3, "{:.1f} kN") if r["unit"] == "N" else (1.0, "{:.3f}")
         cells = [f"{fmt.format(r[b] * scale)} ({100 * r[b + '_deviation']:+.0f} %)" if r[b] is not None else "n/a"
