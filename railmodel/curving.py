@@ -717,6 +717,7 @@ def steady_curving(setup, radius=None, cant=None, progress=False, wheelset_shift
     if model.couplers:
         poses = NodeStates(mbs, [v.carbody_node for v in model.vehicles]).read()[:2]
         couplers = read_couplers(mbs, model.couplers, *poses)
+    run.release()
     rates = x[6 * motion.pins]  # per group: the coupled train, or each vehicle
     vehicle_rates = rates if entry else np.full(len(model.vehicles), rates[0])
     return CurvingResult(1.0 / abs(curvature), cant, sc.speed, float(rates[0]), model.wheelset_index.copy(), Y, Q,

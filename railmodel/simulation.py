@@ -278,6 +278,7 @@ def simulate(setup, duration=None, progress=False, jacobian=True, curving=True):
     stats["solve_wall_s"] = stats["wall_s"]
     stats["wall_s"] = _time.perf_counter() - wall0
     stats["dof"] = int(model.dof) + sum(group.n for group in run.longitudinal)
+    run.release()
     stats["vehicles"] = len(setup.train.vehicles)
     stats["detailed_vehicles"] = len(model.vehicles)
     estimate = None

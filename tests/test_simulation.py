@@ -21,6 +21,7 @@ from railmodel.simulation import WheelLabels, outputs_dataset, simulate, write_r
 from railmodel.model.braking import effort_ramp
 from numba import njit
 
+from conftest import SCENARIOS
 from test_contact_object import MASS, R0, spring_law, straight, wheelset_system
 
 
@@ -234,3 +235,32 @@ def test_node_states_match_exudyn_outputs():
     np.testing.assert_allclose(rot[0].ravel(), mbs.GetNodeOutput(node, out.RotationMatrix), atol=1e-12)
     np.testing.assert_allclose(vel[0], mbs.GetNodeOutput(node, out.Velocity), atol=1e-12)
     np.testing.assert_allclose(omega[0], mbs.GetNodeOutput(node, out.AngularVelocityLocal), atol=1e-12)
+
+
+def test_a_finished_run_frees_its_model(monkeypatch):
+    """After simulate() returns, nothing of its Exudyn model stays alive: the contact object is collected.
+
+    The contact object's user function holds Python objects that hold the system, a cycle through Exudyn's
+    C++ objects that Python's garbage collector cannot break (RunModel.release breaks it). Measured without
+    the release: a process grew by 39 MB per 2 s run of the full train (a sweep worker by about 185 MB per
+    10 s run, docs/performance.md); with it by 5-8 MB.
+    """
+    import gc
+    import weakref
+
+    import railmodel.simulation as simulation
+    from railmodel.model.assembly import assemble_run
+
+    contacts = []
+
+    def assemble_and_watch(*args, **kwargs):
+        run = assemble_run(*args, **kwargs)
+        contacts.append(weakref.ref(run.contact))
+        return run
+
+    monkeypatch.setattr(simulation, "assemble_run", assemble_and_watch)
+    setup = load_scenario(SCENARIOS / "curve_braking.yaml", wagons=1)
+    simulate(setup, duration=0.05, curving=False)
+    gc.collect()
+    assert len(contacts) == 1
+    assert contacts[0]() is None

@@ -36,6 +36,17 @@ class RunModel:
         """The groups of longitudinal vehicles in train order (ahead, behind; those there are)."""
         return [g for g in (self.ahead, self.behind) if g is not None]
 
+    def release(self):
+        """Free the Exudyn system once the run is done; ``mbs`` is unusable after.
+
+        Its user functions (the contact object's, the probes') hold Python
+        objects that hold the system: a cycle through Exudyn's C++ objects,
+        which Python's garbage collector cannot see. Without this a sweep
+        worker kept every run it computed (docs/performance.md, "The whole
+        study").
+        """
+        self.system.Reset()
+
 
 def shift_wheelsets(mbs, model, alignment, table, shift):
     """Start every wheelset ``shift`` m to the left in its track frame, on both rails.
