@@ -181,6 +181,7 @@ def perturbed_run(setup, cs, speed, shift, duration):
     rec, derailment, _ = run_dynamic(mbs, contact, sim.time_step, duration, OUTPUT_RATE, monitor, cs.wheel_radius,
                                      cs.half_distance)
     ds = outputs_dataset(rec, contact, WheelLabels.of(model.wheelset_index))
+    run.release()  # the bisection runs many of these in one process
     return ds, derailment, time.perf_counter() - wall0
 
 
